@@ -1,0 +1,164 @@
+"""The ``mjws`` command line.
+
+Exit status: 0 success, 1 a check failed, 2 bad input or usage. Errors are one line
+on stderr (``mjws: error: ...``), never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+from collections.abc import Callable, Sequence
+from typing import NoReturn
+
+import numpy as np
+
+# MuJoCo picks its GL backend at import time; matplotlib its backend at first use.
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+from mjws.errors import MjwsError
+from mjws.robot import Robot
+from mjws.spec import from_si, list_robots, load_robot
+
+__all__ = ["main"]
+
+
+class UsageError(Exception):
+    """Bad command-line usage (exit 2)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:  # one line, no usage dump
+        raise UsageError(f"{message} (see 'mjws {self.prog.split()[-1]} --help')" if " " in self.prog else message)
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(float(text)) if "e" in text.lower() else int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}") from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    return value
+
+
+def _cmd_list(args: argparse.Namespace) -> int:
+    for name in list_robots():
+        robot = load_robot(name)
+        locked = f", {len(robot.locked)} locked" if robot.locked else ""
+        print(f"{name:14s} {robot.dof}-DOF {robot.convention} DH{locked}  {robot.source.split(';')[0][:70]}")
+    return 0
+
+
+def _fmt_angle(x: float, unit: str) -> str:
+    """An angle in ``unit``; radians that are multiples of pi/12 are written as such."""
+    if unit == "rad" and x != 0.0:
+        k = x / math.pi * 12.0
+        if abs(k - round(k)) < 1e-12:
+            num, den = round(k), 12
+            g = math.gcd(num, den)
+            num, den = num // g, den // g
+            head = {1: "", -1: "-"}.get(num, f"{num}*")
+            return f"{head}pi" + (f"/{den}" if den != 1 else "")
+    return f"{from_si(x, unit):.6g}"
+
+
+def format_table(robot: Robot) -> str:
+    """The DH table, limits, units and source of ``robot`` as plain text, in the spec's units."""
+    lu, au = robot.length_unit, robot.angle_unit
+
+    def length(x: float) -> str:
+        return f"{from_si(x, lu):.6g}"
+
+    def qval(x: float, jt: str) -> str:
+        return _fmt_angle(x, au) if jt == "revolute" else length(x)
+
+    lines = [
+        f"{robot.name}: {robot.dof}-DOF, {robot.convention} DH"
+        + (" (modified: row i holds a_(i-1), alpha_(i-1))" if robot.convention == "modified" else ""),
+        f"source: {robot.source or '-'}",
+        f"units: lengths {lu}, angles {au} (as written in the spec; SI inside)",
+        "",
+        f"{'i':>2} {'type':9} {'a':>9} {'alpha':>9} {'d':>9} {'theta':>9} {'offset':>9} {'limits':>22}  note",
+    ]
+    for i, j in enumerate(robot.joints):
+        qu = au if j.type == "revolute" else lu
+        d = length(j.d) if j.type == "revolute" else "q"
+        th = "q" if j.type == "revolute" else _fmt_angle(j.theta, au)
+        lim = f"[{qval(j.limits[0], j.type)}, {qval(j.limits[1], j.type)}] {qu}"
+        note = f"locked at {qval(robot.locked[i], j.type)} {qu}" if i in robot.locked else ""
+        lines.append(
+            f"{i + 1:>2} {j.type:9} {length(j.a):>9} {_fmt_angle(j.alpha, au):>9} {d:>9} {th:>9} "
+            f"{qval(j.offset, j.type):>9} {lim:>22}  {note}".rstrip()
+        )
+    for key in ("base", "tool"):
+        T = getattr(robot, key)
+        if not np.allclose(T, np.eye(4), atol=0.0, rtol=0.0):
+            xyz = ", ".join(f"{v:.6g}" for v in T[:3, 3])
+            rot = "identity" if np.allclose(T[:3, :3], np.eye(3), atol=1e-15) else str(T[:3, :3].round(6).tolist())
+            lines.append(f"{key}: xyz = [{xyz}] m, rotation {rot}")
+    lines.append(f"reach bound (sum of link lengths): {robot.reach_bound():.4f} m")
+    return "\n".join(lines)
+
+
+def _cmd_show(args: argparse.Namespace) -> int:
+    print(format_table(load_robot(args.robot)))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``mjws`` argument parser (sub-commands registered by each module's ``add_*``)."""
+    parser = _Parser(prog="mjws", description="DH tables to validated MuJoCo models and workspaces.")
+    parser.add_argument("--version", action="version", version=f"mjws {__import__('mjws').__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    p = sub.add_parser("list", help="list the bundled robots")
+    p.set_defaults(func=_cmd_list)
+    p = sub.add_parser("show", help="print a robot's DH table, limits, units and source")
+    p.add_argument("robot", metavar="ROBOT|SPEC")
+    p.set_defaults(func=_cmd_show)
+    for register in _EXTRA_COMMANDS:
+        register(sub)
+    return parser
+
+
+_EXTRA_COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = []
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Runs the CLI; returns the exit status (0 ok, 1 check failed, 2 bad input)."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        if not getattr(args, "func", None):
+            parser.print_help(sys.stderr)
+            return 2
+        return int(args.func(args))
+    except BrokenPipeError:  # `mjws show wam7 | head`
+        sys.stderr.close()
+        return 0
+    except UsageError as exc:
+        print(f"mjws: error: {exc}", file=sys.stderr)
+        return 2
+    except (MjwsError, ValueError, OSError) as exc:
+        print(f"mjws: error: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("mjws: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

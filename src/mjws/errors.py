@@ -1,0 +1,59 @@
+"""Exceptions raised by mjws.
+
+Every error mjws raises on purpose derives from :class:`MjwsError`, so a caller can
+catch one type. Messages are one line and say what would have been accepted.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+__all__ = ["CheckError", "MjwsError", "RenderError", "SpecError"]
+
+
+class MjwsError(Exception):
+    """Base class of every error mjws raises on purpose."""
+
+
+class SpecError(MjwsError, ValueError):
+    """A robot spec (file or values) is invalid.
+
+    The message names the file, the joint number (1-based) and the key where they
+    are known, and what would have been allowed.
+
+    Attributes:
+        path: The spec file, or ``None`` for a spec built in memory.
+        joint: The 1-based joint number, or ``None`` for a top-level problem.
+        key: The offending key, or ``None``.
+        reason: The bare reason, without the location prefix.
+    """
+
+    def __init__(
+        self,
+        reason: str,
+        *,
+        path: str | Path | None = None,
+        joint: int | None = None,
+        key: str | None = None,
+    ) -> None:
+        self.path = None if path is None else str(path)
+        self.joint = joint
+        self.key = key
+        self.reason = reason
+        where = []
+        if self.path is not None:
+            where.append(self.path)
+        if joint is not None:
+            where.append(f"joint {joint}")
+        if key is not None:
+            where.append(f"key '{key}'")
+        prefix = ": ".join([", ".join(where)]) + ": " if where else ""
+        super().__init__(prefix + reason)
+
+
+class CheckError(MjwsError):
+    """A consistency check could not be run (not: a check that ran and failed)."""
+
+
+class RenderError(MjwsError):
+    """No OpenGL context could be created for offscreen rendering."""

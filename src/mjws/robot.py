@@ -1,0 +1,294 @@
+"""The :class:`Robot` value object and its reference (numpy) forward kinematics.
+
+A robot is an ordered list of DH rows (:class:`Joint`) with an optional mounting
+transform (``base``: mounting frame → DH frame 0) and tool transform (``tool``: last DH
+frame → tool). Everything inside is SI: metres and radians.
+
+Each row's transform is written ``A_i(q) = pre_i · J(q) · post_i`` where ``J`` is
+``Rz(q)`` (revolute) or ``Tz(q)`` (prismatic), so that the same decomposition serves
+the analytic chain, the compiled kernels and the MJCF bodies:
+
+============  =========================  =====================================
+convention    pre_i                      post_i
+============  =========================  =====================================
+standard      I                          Rz(θ₀) · Tz(d₀) · Tx(a) · Rx(α)
+modified      Rx(α) · Tx(a)              Rz(θ₀) · Tz(d₀)
+============  =========================  =====================================
+
+with ``θ₀ = offset, d₀ = d`` for a revolute joint and ``θ₀ = theta, d₀ = offset`` for a
+prismatic one (``Rz`` and ``Tz`` commute, so the joint motion can be put first).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+import numpy.typing as npt
+
+from mjws.errors import SpecError
+from mjws.transforms import rot_x, rot_z, trans
+
+__all__ = ["Convention", "Joint", "JointType", "Robot"]
+
+JointType = Literal["revolute", "prismatic"]
+Convention = Literal["standard", "modified"]
+ArrayF = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Joint:
+    """One DH row, in SI units.
+
+    Attributes:
+        type: ``"revolute"`` (θ = q + offset) or ``"prismatic"`` (d = q + offset).
+        a: Link length [m] (``a_i``; ``a_{i-1}`` in the modified convention).
+        alpha: Link twist [rad] (``α_i``; ``α_{i-1}`` in the modified convention).
+        d: Fixed link offset [m] of a revolute joint (0 for a prismatic one).
+        theta: Fixed joint angle [rad] of a prismatic joint (0 for a revolute one).
+        offset: Added to ``q`` [rad or m].
+        limits: ``(min, max)`` of ``q`` [rad or m], ``min < max``.
+        home: The joint's home value [rad or m], inside ``limits``.
+    """
+
+    type: JointType
+    a: float
+    alpha: float
+    d: float
+    theta: float
+    offset: float
+    limits: tuple[float, float]
+    home: float
+
+    def __post_init__(self) -> None:
+        if self.type not in ("revolute", "prismatic"):
+            raise SpecError(f"joint type must be 'revolute' or 'prismatic', got {self.type!r}")
+        for name in ("a", "alpha", "d", "theta", "offset", "home"):
+            if not math.isfinite(getattr(self, name)):
+                raise SpecError(f"{name} must be finite, got {getattr(self, name)!r}")
+        lo, hi = self.limits
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            raise SpecError(f"limits must be finite, got {self.limits!r}")
+        if not lo < hi:
+            raise SpecError(f"limits must be [min, max] with min < max, got {self.limits!r}")
+        if not lo <= self.home <= hi:
+            raise SpecError(f"home {self.home!r} is outside the limits {self.limits!r}")
+        if self.type == "prismatic" and self.d != 0.0:
+            raise SpecError("a prismatic joint has no fixed d (d = q + offset)")
+        if self.type == "revolute" and self.theta != 0.0:
+            raise SpecError("a revolute joint has no fixed theta (theta = q + offset)")
+
+    @property
+    def post_angle(self) -> float:
+        """The fixed rotation about z [rad] after the joint motion."""
+        return self.offset if self.type == "revolute" else self.theta
+
+    @property
+    def post_length(self) -> float:
+        """The fixed translation along z [m] after the joint motion."""
+        return self.d if self.type == "revolute" else self.offset
+
+
+@dataclass(frozen=True, eq=False)
+class Robot:
+    """A serial arm given by its DH table, validated once; SI units inside.
+
+    Attributes:
+        name: ``[A-Za-z0-9_-]+``.
+        convention: ``"standard"`` or ``"modified"`` DH.
+        joints: Every DH row, locked ones included.
+        base: 4×4, mounting frame → DH frame 0.
+        tool: 4×4, last DH frame → tool (flange).
+        locked: ``{row index (0-based): value}`` of joints held fixed.
+        source: Where the numbers come from.
+        length_unit: The unit the spec was written in (for display only).
+        angle_unit: The unit the spec was written in (for display only).
+        path: The spec file, if the robot came from one.
+    """
+
+    name: str
+    convention: Convention
+    joints: tuple[Joint, ...]
+    base: ArrayF = field(default_factory=lambda: np.eye(4))
+    tool: ArrayF = field(default_factory=lambda: np.eye(4))
+    locked: Mapping[int, float] = field(default_factory=dict)
+    source: str = ""
+    length_unit: str = "m"
+    angle_unit: str = "rad"
+    path: str | None = None
+
+    def __post_init__(self) -> None:
+        import re
+
+        if not isinstance(self.name, str) or not re.fullmatch(r"[A-Za-z0-9_-]+", self.name):
+            raise SpecError(f"name must match [A-Za-z0-9_-]+, got {self.name!r}", key="name")
+        if self.convention not in ("standard", "modified"):
+            raise SpecError(
+                f"convention must be 'standard' or 'modified', got {self.convention!r}",
+                key="convention",
+            )
+        if not self.joints:
+            raise SpecError("a robot needs at least one joint", key="joint")
+        for key in ("base", "tool"):
+            m = np.array(getattr(self, key), dtype=np.float64)
+            _check_transform(m, key)
+            m.setflags(write=False)
+            object.__setattr__(self, key, m)
+        locked = {}
+        for i, v in dict(self.locked).items():
+            if not (isinstance(i, int) and 0 <= i < len(self.joints)):
+                raise SpecError(f"locked joint index {i!r} out of range 0..{len(self.joints) - 1}", key="lock")
+            lo, hi = self.joints[i].limits
+            if not (math.isfinite(v) and lo <= v <= hi):
+                raise SpecError(f"lock value {v!r} outside the limits [{lo}, {hi}]", joint=i + 1, key="lock")
+            locked[i] = float(v)
+        if len(locked) == len(self.joints):
+            raise SpecError("every joint is locked: nothing moves", key="lock")
+        object.__setattr__(self, "locked", dict(sorted(locked.items())))
+        object.__setattr__(self, "joints", tuple(self.joints))
+
+    # ---- sizes and names -------------------------------------------------------
+
+    @property
+    def n_joints(self) -> int:
+        """The number of DH rows, locked ones included."""
+        return len(self.joints)
+
+    @property
+    def free(self) -> tuple[int, ...]:
+        """0-based row indices of the joints that move, in order."""
+        return tuple(i for i in range(self.n_joints) if i not in self.locked)
+
+    @property
+    def dof(self) -> int:
+        """The number of joints that move."""
+        return len(self.free)
+
+    @property
+    def limits(self) -> ArrayF:
+        """``(dof, 2)`` joint limits [rad or m] of the moving joints."""
+        return np.array([self.joints[i].limits for i in self.free], dtype=np.float64)
+
+    @property
+    def home(self) -> ArrayF:
+        """``(dof,)`` home configuration of the moving joints."""
+        return np.array([self.joints[i].home for i in self.free], dtype=np.float64)
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """MJCF joint names of the moving joints: ``joint<k>`` with ``k`` the DH row number."""
+        return tuple(f"joint{i + 1}" for i in self.free)
+
+    # ---- derived robots ------------------------------------------------------------
+
+    def lock(self, values: Mapping[int, float], *, name: str | None = None) -> Robot:
+        """A copy with more joints held fixed.
+
+        Args:
+            values: ``{DH row number (1-based): value [rad or m]}``.
+            name: The new robot's name (default: unchanged).
+        """
+        locked = dict(self.locked)
+        for k, v in values.items():
+            locked[int(k) - 1] = float(v)
+        return dataclasses.replace(self, locked=locked, name=name or self.name)
+
+    # ---- kinematics ----------------------------------------------------------------
+
+    def pre_post(self, i: int) -> tuple[ArrayF, ArrayF]:
+        """The fixed transforms ``(pre_i, post_i)`` of row ``i`` (0-based); see the module doc."""
+        j = self.joints[i]
+        post = rot_z(j.post_angle) @ trans(z=j.post_length)
+        if self.convention == "standard":
+            return np.eye(4), post @ trans(x=j.a) @ rot_x(j.alpha)
+        return rot_x(j.alpha) @ trans(x=j.a), post
+
+    def full_q(self, q: npt.ArrayLike) -> ArrayF:
+        """``(..., dof)`` → ``(..., n_joints)``, the locked values filled in."""
+        qa = self.check_q(q)
+        out = np.empty((*qa.shape[:-1], self.n_joints))
+        out[..., list(self.free)] = qa
+        for i, v in self.locked.items():
+            out[..., i] = v
+        return out
+
+    def check_q(self, q: npt.ArrayLike) -> ArrayF:
+        """``q`` as float64 of shape ``(dof,)`` or ``(N, dof)``; a ValueError names the shape."""
+        qa = np.asarray(q, dtype=np.float64)
+        if qa.ndim not in (1, 2) or qa.shape[-1] != self.dof:
+            raise ValueError(f"q for {self.name} must have shape ({self.dof},) or (N, {self.dof}), got {qa.shape}")
+        return qa
+
+    def check_frame(self, frame: int | None) -> None:
+        """Raises ValueError unless ``frame`` is ``None`` or a DH frame ``0..n_joints``."""
+        if frame is None:
+            return
+        if isinstance(frame, bool) or not isinstance(frame, (int, np.integer)) or not 0 <= frame <= self.n_joints:
+            raise ValueError(f"frame must be None (the tool) or an int in 0..{self.n_joints}, got {frame!r}")
+
+    def fk_reference(self, q: npt.ArrayLike, frame: int | None = None) -> ArrayF:
+        """Forward kinematics by plain numpy matrix products: the definition.
+
+        Args:
+            q: ``(dof,)`` or ``(N, dof)`` joint values [rad or m].
+            frame: ``None`` for ``base · A1 ⋯ An · tool``; ``k`` for ``base · A1 ⋯ Ak``.
+
+        Returns:
+            ``(4, 4)`` or ``(N, 4, 4)`` poses in the mounting frame [m].
+        """
+        self.check_frame(frame)
+        qf = self.full_q(q)
+        single = qf.ndim == 1
+        qf = np.atleast_2d(qf)
+        last = self.n_joints if frame is None else int(frame)
+        T = np.broadcast_to(self.base, (qf.shape[0], 4, 4)).copy()
+        for i in range(last):
+            pre, post = self.pre_post(i)
+            motion = rot_z(qf[:, i]) if self.joints[i].type == "revolute" else trans(z=qf[:, i])
+            T = T @ pre @ motion @ post
+        if frame is None:
+            T = T @ self.tool
+        return T[0] if single else T
+
+    def fk(self, q: npt.ArrayLike, frame: int | None = None) -> ArrayF:
+        """Forward kinematics, compiled (see :mod:`mjws.kernels`); agrees with :meth:`fk_reference` to 1e-12.
+
+        Args:
+            q: ``(dof,)`` or ``(N, dof)`` joint values [rad or m].
+            frame: ``None`` for ``base · A1 ⋯ An · tool``; ``k`` for ``base · A1 ⋯ Ak`` (no tool).
+
+        Returns:
+            ``(4, 4)`` or ``(N, 4, 4)`` poses in the mounting frame [m].
+        """
+        from mjws.kernels import fk_compiled
+
+        self.check_frame(frame)
+        qa = self.check_q(q)
+        single = qa.ndim == 1
+        out = fk_compiled(self, np.atleast_2d(qa), frame)
+        return out[0] if single else out
+
+    def reach_bound(self) -> float:
+        """An upper bound [m] on the distance of any DH frame or the tool from DH frame 0."""
+        total = float(np.linalg.norm(self.tool[:3, 3]))
+        for i, j in enumerate(self.joints):
+            if i in self.locked and j.type == "prismatic":
+                ext = abs(self.locked[i] + j.offset)
+            elif j.type == "prismatic":
+                ext = max(abs(j.limits[0] + j.offset), abs(j.limits[1] + j.offset))
+            else:
+                ext = abs(j.d)
+            total += abs(j.a) + ext
+        return total
+
+
+def _check_transform(m: ArrayF, key: str) -> None:
+    if m.shape != (4, 4) or not np.all(np.isfinite(m)):
+        raise SpecError(f"must be a finite 4x4 transform, got shape {m.shape}", key=key)
+    R = m[:3, :3]
+    if not np.allclose(R.T @ R, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0 or not np.allclose(m[3], [0, 0, 0, 1]):
+        raise SpecError("is not a rigid transform (rotation part not orthonormal)", key=key)

@@ -1,0 +1,127 @@
+"""Homogeneous transforms: DH rows, URDF roll-pitch-yaw, quaternions.
+
+All functions take and return float64 numpy arrays. Batched functions work on the
+last axes (``(..., 4, 4)``) and broadcast over leading ones.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    "matrix_to_quat",
+    "rot_x",
+    "rot_z",
+    "rotation_angle_between",
+    "rpy_to_matrix",
+    "trans",
+    "xyz_rpy_to_transform",
+]
+
+ArrayF = npt.NDArray[np.float64]
+
+
+def rot_z(theta: npt.ArrayLike) -> ArrayF:
+    """Rotation about z by ``theta`` [rad], as ``(..., 4, 4)`` transforms."""
+    t = np.asarray(theta, dtype=np.float64)
+    out = np.zeros((*t.shape, 4, 4))
+    c, s = np.cos(t), np.sin(t)
+    out[..., 0, 0] = c
+    out[..., 0, 1] = -s
+    out[..., 1, 0] = s
+    out[..., 1, 1] = c
+    out[..., 2, 2] = 1.0
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def rot_x(alpha: npt.ArrayLike) -> ArrayF:
+    """Rotation about x by ``alpha`` [rad], as ``(..., 4, 4)`` transforms."""
+    t = np.asarray(alpha, dtype=np.float64)
+    out = np.zeros((*t.shape, 4, 4))
+    c, s = np.cos(t), np.sin(t)
+    out[..., 0, 0] = 1.0
+    out[..., 1, 1] = c
+    out[..., 1, 2] = -s
+    out[..., 2, 1] = s
+    out[..., 2, 2] = c
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def trans(x: npt.ArrayLike = 0.0, y: npt.ArrayLike = 0.0, z: npt.ArrayLike = 0.0) -> ArrayF:
+    """Pure translation [m], as ``(..., 4, 4)`` transforms (arguments broadcast)."""
+    xb, yb, zb = np.broadcast_arrays(
+        np.asarray(x, dtype=np.float64),
+        np.asarray(y, dtype=np.float64),
+        np.asarray(z, dtype=np.float64),
+    )
+    out = np.zeros((*xb.shape, 4, 4))
+    out[..., 0, 0] = out[..., 1, 1] = out[..., 2, 2] = out[..., 3, 3] = 1.0
+    out[..., 0, 3] = xb
+    out[..., 1, 3] = yb
+    out[..., 2, 3] = zb
+    return out
+
+
+def rpy_to_matrix(rpy: npt.ArrayLike) -> ArrayF:
+    """URDF roll-pitch-yaw [rad] to a 3×3 rotation, ``R = Rz(yaw) · Ry(pitch) · Rx(roll)``."""
+    roll, pitch, yaw = (float(v) for v in np.asarray(rpy, dtype=np.float64).reshape(3))
+    cr, sr = np.cos(roll), np.sin(roll)
+    cp, sp = np.cos(pitch), np.sin(pitch)
+    cy, sy = np.cos(yaw), np.sin(yaw)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def xyz_rpy_to_transform(xyz: npt.ArrayLike, rpy: npt.ArrayLike) -> ArrayF:
+    """A 4×4 transform from a translation [m] and URDF roll-pitch-yaw [rad]."""
+    out = np.eye(4)
+    out[:3, :3] = rpy_to_matrix(rpy)
+    out[:3, 3] = np.asarray(xyz, dtype=np.float64).reshape(3)
+    return out
+
+
+def matrix_to_quat(R: npt.ArrayLike) -> ArrayF:
+    """A 3×3 rotation to a unit quaternion ``(w, x, y, z)`` with ``w >= 0`` (MuJoCo order).
+
+    Uses Shepperd's method: the largest of the four candidates is computed from
+    the diagonal, which keeps full precision for every rotation.
+    """
+    m = np.asarray(R, dtype=np.float64)[:3, :3]
+    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    cands = (tr, m[0, 0], m[1, 1], m[2, 2])
+    k = int(np.argmax(cands))
+    if k == 0:
+        s = 2.0 * np.sqrt(1.0 + tr)
+        q = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
+    elif k == 1:
+        s = 2.0 * np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
+        q = [(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s]
+    elif k == 2:
+        s = 2.0 * np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
+        q = [(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s]
+    else:
+        s = 2.0 * np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
+        q = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s]
+    quat = np.array(q)
+    quat /= np.linalg.norm(quat)
+    return -quat if quat[0] < 0 else quat
+
+
+def rotation_angle_between(Ra: npt.ArrayLike, Rb: npt.ArrayLike) -> ArrayF:
+    """Angle [rad] of ``Ra^T Rb`` for ``(..., 3, 3)`` rotations; accurate near zero.
+
+    Computed as ``2·asin(‖Ra − Rb‖_F / √8)``, which, unlike ``acos`` of the
+    trace, keeps full relative precision for tiny angles.
+    """
+    a = np.asarray(Ra, dtype=np.float64)[..., :3, :3]
+    b = np.asarray(Rb, dtype=np.float64)[..., :3, :3]
+    fro = np.sqrt(np.sum((a - b) ** 2, axis=(-2, -1)))
+    return 2.0 * np.arcsin(np.minimum(fro / np.sqrt(8.0), 1.0))
