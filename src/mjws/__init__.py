@@ -1,20 +1,31 @@
 """mjws: DH tables → validated MuJoCo models and Monte Carlo workspaces."""
 
+from mjws import mjcf
+from mjws.crosscheck import CrosscheckReport, crosscheck
 from mjws.errors import CheckError, MjwsError, RenderError, SpecError
-from mjws.robot import Joint, Robot
+from mjws.mjcf import build_mjcf, build_scene, compile_model, write_model_folder
+from mjws.robot import Joint, LinkDynamics, Robot
 from mjws.spec import list_robots, load_robot, parse_spec
 
 __version__ = "0.1.0"
 
 __all__ = [
     "CheckError",
+    "CrosscheckReport",
     "Joint",
+    "LinkDynamics",
     "MjwsError",
     "RenderError",
     "Robot",
     "SpecError",
     "__version__",
+    "build_mjcf",
+    "build_scene",
+    "compile_model",
+    "crosscheck",
     "list_robots",
     "load_robot",
+    "mjcf",
     "parse_spec",
+    "write_model_folder",
 ]

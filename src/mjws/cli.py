@@ -119,6 +119,39 @@ def _cmd_show(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_build(args: argparse.Namespace) -> int:
+    from mjws.mjcf import write_model_folder
+    from mjws.spec import models_dir
+
+    robot = load_robot(args.robot)
+    out = args.output or (models_dir() / robot.name if robot.path is None or _is_bundled(robot) else robot.name)
+    for path in write_model_folder(robot, out):
+        print(path)
+    return 0
+
+
+def _is_bundled(robot: Robot) -> bool:
+    from mjws.spec import models_dir
+
+    return (
+        robot.path is not None
+        and __import__("pathlib").Path(robot.path).resolve().parent.parent == models_dir().resolve()
+    )
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    import json
+
+    from mjws.crosscheck import crosscheck
+
+    report = crosscheck(load_robot(args.robot), samples=args.samples, seed=args.seed, stepped_targets=args.targets)
+    if args.json:
+        print(json.dumps(report.to_dict(), indent=2))
+    else:
+        print(report.line())
+    return 0 if report.passed else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``mjws`` argument parser (sub-commands registered by each module's ``add_*``)."""
     parser = _Parser(prog="mjws", description="DH tables to validated MuJoCo models and workspaces.")
@@ -129,6 +162,19 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("show", help="print a robot's DH table, limits, units and source")
     p.add_argument("robot", metavar="ROBOT|SPEC")
     p.set_defaults(func=_cmd_show)
+    p = sub.add_parser("build", help="write the MJCF model folder (robot XML, scene, README)")
+    p.add_argument("robot", metavar="ROBOT|SPEC")
+    p.add_argument(
+        "-o", "--output", metavar="DIR", help="folder (default: models/<name> for a bundled robot, ./<name>)"
+    )
+    p.set_defaults(func=_cmd_build)
+    p = sub.add_parser("check", help="cross-check the MuJoCo model against the analytic FK (exit 1 on failure)")
+    p.add_argument("robot", metavar="ROBOT|SPEC")
+    p.add_argument("--samples", type=_positive_int, default=10_000, help="static configurations (default 10000)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--targets", type=int, default=8, help="targets of the stepped check (0: skip)")
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.set_defaults(func=_cmd_check)
     for register in _EXTRA_COMMANDS:
         register(sub)
     return parser

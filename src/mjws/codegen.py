@@ -119,10 +119,12 @@ class ChainCode:
     Attributes:
         lines: Statements, in order, using only ``math`` and the sincos constants.
         entries: 3×4 linear forms of the pose's top three rows, after ``lines`` ran.
+        frames: The same for every DH frame ``0 … last`` passed on the way.
     """
 
     lines: list[str]
     entries: list[list[Lin]]
+    frames: list[list[list[Lin]]]
 
 
 def _const_matrix(M: list[list[Lin]], C: np.ndarray) -> list[list[Lin]]:
@@ -147,6 +149,7 @@ def chain_code(robot: Robot, frame: int | None, inputs: list[str]) -> ChainCode:
     last = robot.n_joints if frame is None else frame
     free_pos = {row: k for k, row in enumerate(robot.free)}
     counter = [0]
+    frames = [M]
 
     def new_var(expr: str) -> Lin:
         name = f"t{counter[0]}"
@@ -181,9 +184,10 @@ def chain_code(robot: Robot, frame: int | None, inputs: list[str]) -> ChainCode:
             else:
                 M = [[M[r][0], M[r][1], M[r][2], M[r][3].plus(_times(M[r][2], x, new_var))] for r in range(3)]
         M = _const_matrix(M, post)
+        frames.append(M)
     if frame is None:
         M = _const_matrix(M, robot.tool)
-    return ChainCode(lines, M)
+    return ChainCode(lines, M, frames)
 
 
 def _times(lin: Lin, var: str, new_var: Callable[[str], Lin]) -> Lin:

@@ -93,6 +93,48 @@ class Joint:
         return self.d if self.type == "revolute" else self.offset
 
 
+@dataclass(frozen=True)
+class LinkDynamics:
+    """Optional physical data of link i (the body moved by joint i), all SI.
+
+    Attributes:
+        mass: [kg], or ``None`` to estimate it from the link's geometry.
+        com: Centre of mass [m] in DH frame i (the frame at the distal end of link i,
+            Spong's convention, as Barrett's and UR's tables give it).
+        inertia: ``(Ixx, Iyy, Izz, Ixy, Ixz, Iyz)`` [kg·m²] about the centre of mass, in
+            the axes of DH frame i; ``None`` to estimate it from the link's geometry.
+        kp: Position-servo stiffness [N·m/rad or N/m]; ``None``: chosen by the generator.
+        kd: Servo damping [N·m·s/rad or N·s/m]; ``None``: chosen by the generator.
+        effort: Actuator force limit [N·m or N]; ``None``: unlimited.
+    """
+
+    mass: float | None = None
+    com: tuple[float, float, float] | None = None
+    inertia: tuple[float, float, float, float, float, float] | None = None
+    kp: float | None = None
+    kd: float | None = None
+    effort: float | None = None
+
+    def __post_init__(self) -> None:
+        for key in ("mass", "kp", "kd", "effort"):
+            v = getattr(self, key)
+            if v is not None and not (math.isfinite(v) and v > 0):
+                raise SpecError(f"{key} must be a positive finite number, got {v!r}", key=key)
+        if self.com is not None and (len(self.com) != 3 or not all(math.isfinite(c) for c in self.com)):
+            raise SpecError(f"com must be three finite numbers, got {self.com!r}", key="com")
+        if self.inertia is not None:
+            if self.mass is None or self.com is None:
+                raise SpecError("inertia needs mass and com as well", key="inertia")
+            if len(self.inertia) != 6 or not all(math.isfinite(c) for c in self.inertia):
+                raise SpecError(f"inertia must be six finite numbers, got {self.inertia!r}", key="inertia")
+            ixx, iyy, izz, ixy, ixz, iyz = self.inertia
+            eig = np.linalg.eigvalsh(np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]))
+            if eig[0] <= 0 or eig[0] + eig[1] < eig[2] * (1 - 1e-9):
+                raise SpecError("inertia must be positive definite and satisfy the triangle inequality", key="inertia")
+        if self.com is not None and self.mass is None:
+            raise SpecError("com needs mass as well", key="com")
+
+
 @dataclass(frozen=True, eq=False)
 class Robot:
     """A serial arm given by its DH table, validated once; SI units inside.
@@ -108,6 +150,9 @@ class Robot:
         length_unit: The unit the spec was written in (for display only).
         angle_unit: The unit the spec was written in (for display only).
         path: The spec file, if the robot came from one.
+        dynamics: Per-row :class:`LinkDynamics` (empty ones where the spec gives none).
+        mass: Total mass [kg] (base included) for links whose mass is estimated, or ``None``
+            for a uniform density of 1000 kg/m³ over the link solids.
     """
 
     name: str
@@ -120,6 +165,8 @@ class Robot:
     length_unit: str = "m"
     angle_unit: str = "rad"
     path: str | None = None
+    dynamics: tuple[LinkDynamics, ...] = ()
+    mass: float | None = None
 
     def __post_init__(self) -> None:
         import re
@@ -150,6 +197,12 @@ class Robot:
             raise SpecError("every joint is locked: nothing moves", key="lock")
         object.__setattr__(self, "locked", dict(sorted(locked.items())))
         object.__setattr__(self, "joints", tuple(self.joints))
+        dyn = tuple(self.dynamics) or (LinkDynamics(),) * len(self.joints)
+        if len(dyn) != len(self.joints):
+            raise SpecError(f"dynamics has {len(dyn)} entries for {len(self.joints)} joints", key="dynamics")
+        object.__setattr__(self, "dynamics", dyn)
+        if self.mass is not None and not (math.isfinite(self.mass) and self.mass > 0):
+            raise SpecError(f"must be a positive finite number, got {self.mass!r}", key="mass")
 
     # ---- sizes and names -------------------------------------------------------
 

@@ -26,7 +26,7 @@ import numpy as np
 
 from mjws.angles import parse_expression
 from mjws.errors import SpecError
-from mjws.robot import Joint, Robot
+from mjws.robot import Joint, LinkDynamics, Robot
 from mjws.transforms import xyz_rpy_to_transform
 
 __all__ = ["ANGLE_UNITS", "LENGTH_UNITS", "from_si", "list_robots", "load_robot", "models_dir", "parse_spec", "to_si"]
@@ -51,9 +51,10 @@ def from_si(value: float, unit: str) -> float:
     return value * (LENGTH_UNITS.get(unit) or ANGLE_UNITS[unit])
 
 
-_TOP_KEYS = {"name", "convention", "length_unit", "angle_unit", "source", "base", "tool", "joint"}
+_TOP_KEYS = {"name", "convention", "length_unit", "angle_unit", "source", "base", "tool", "joint", "mass"}
 _EXTEND_KEYS = {"name", "extends", "source", "length_unit", "angle_unit", "lock", "override"}
 _JOINT_KEYS = {"type", "a", "d", "alpha", "theta", "offset", "limits", "home"}
+_DYNAMICS_KEYS = {"mass", "com", "inertia", "kp", "kd", "effort"}
 _OVERRIDE_KEYS = {"limits", "home"}
 _JOINT_KEY_RE = re.compile(r"joint([1-9][0-9]*)")
 
@@ -136,6 +137,8 @@ def parse_spec(data: dict[str, Any], *, path: str | Path | None = None, _chain: 
     if not isinstance(joints_raw, list) or not joints_raw:
         raise SpecError("needs at least one [[joint]] table", path=path, key="joint")
     joints = tuple(_parse_joint(j, k + 1, lu, au, path) for k, j in enumerate(joints_raw))
+    dynamics = tuple(_parse_dynamics(j, k + 1, lu, path) for k, j in enumerate(joints_raw))
+    mass = _number(data["mass"], path, None, "mass", angle=False) if "mass" in data else None
     base = _parse_pose(data, "base", lu, au, path)
     tool = _parse_pose(data, "tool", lu, au, path)
     source = _string(data, "source", path) if "source" in data else ""
@@ -150,9 +153,30 @@ def parse_spec(data: dict[str, Any], *, path: str | Path | None = None, _chain: 
             length_unit=lu,
             angle_unit=au,
             path=None if path is None else str(path),
+            dynamics=dynamics,
+            mass=mass,
         )
     except SpecError as exc:
         raise SpecError(exc.reason, path=path, joint=exc.joint, key=exc.key) from None
+
+
+def _parse_dynamics(raw: dict[str, Any], k: int, lu: str, path: str | Path | None) -> LinkDynamics:
+    """The optional physical keys of a [[joint]] table (mass kg, com in length_unit, inertia kg·m²)."""
+    values: dict[str, Any] = {}
+    for key in ("mass", "kp", "kd", "effort"):
+        if key in raw:
+            values[key] = _number(raw[key], path, k, key, angle=False)
+    for key, n in (("com", 3), ("inertia", 6)):
+        if key in raw:
+            vec = raw[key]
+            if not isinstance(vec, list) or len(vec) != n:
+                raise SpecError(f"must be a list of {n} numbers", path=path, joint=k, key=key)
+            nums = [_number(v, path, k, key, angle=False) for v in vec]
+            values[key] = tuple(to_si(v, lu) for v in nums) if key == "com" else tuple(nums)
+    try:
+        return LinkDynamics(**values)
+    except SpecError as exc:
+        raise SpecError(exc.reason, path=path, joint=k, key=exc.key) from None
 
 
 def _parse_extending(data: dict[str, Any], path: str | Path | None, chain: tuple[Path, ...]) -> Robot:
@@ -291,7 +315,7 @@ def _limits(
 def _parse_joint(raw: Any, k: int, lu: str, au: str, path: str | Path | None) -> Joint:
     if not isinstance(raw, dict):
         raise SpecError("must be a [[joint]] table", path=path, joint=k)
-    _check_keys(raw, _JOINT_KEYS, path=path, joint=k, where="[[joint]]")
+    _check_keys(raw, _JOINT_KEYS | _DYNAMICS_KEYS, path=path, joint=k, where="[[joint]]")
     if "type" not in raw:
         raise SpecError("missing (required): 'revolute' or 'prismatic'", path=path, joint=k, key="type")
     jtype = raw["type"]

@@ -1,0 +1,58 @@
+"""The public API: every name in __all__ exists; a wheel carries the models."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import zipfile
+
+import pytest
+
+import mjws
+
+
+def test_all_names_resolve() -> None:
+    for name in mjws.__all__:
+        assert hasattr(mjws, name), name
+
+
+def test_contract_functions() -> None:
+    assert {"smokie", "wam7", "wam6", "ur5e"} <= set(mjws.list_robots())
+    robot = mjws.load_robot("wam7")
+    assert (robot.name, robot.dof, robot.limits.shape, robot.base.shape, robot.tool.shape) == (
+        "wam7",
+        7,
+        (7, 2),
+        (4, 4),
+        (4, 4),
+    )
+    assert mjws.build_mjcf(robot).startswith("<!-- wam7")
+    assert issubclass(mjws.SpecError, ValueError)
+
+
+@pytest.mark.slow
+def test_wheel_contains_the_bundled_models(tmp_path) -> None:
+    root = __import__("pathlib").Path(__file__).resolve().parents[1]
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "--no-deps",
+            "--no-build-isolation",
+            "-q",
+            "-w",
+            str(tmp_path),
+            str(root),
+        ],
+        capture_output=True,
+        text=True,
+    )
+    if proc.returncode != 0:
+        pytest.skip(f"cannot build a wheel here: {proc.stderr.strip()[-200:]}")
+    (wheel,) = tmp_path.glob("mjws-*.whl")
+    names = zipfile.ZipFile(wheel).namelist()
+    for robot in mjws.list_robots():
+        assert f"mjws/models/{robot}/{robot}.toml" in names
+        assert f"mjws/models/{robot}/{robot}.xml" in names
