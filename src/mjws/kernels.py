@@ -227,12 +227,16 @@ def robot_kernel(
     return fn
 
 
-def fk_compiled(robot: Robot, q: npt.NDArray[np.float64], frame: int | None) -> npt.NDArray[np.float64]:
-    """``(N, dof)`` → ``(N, 4, 4)`` through the table's compiled kernel."""
+def fk_compiled(
+    robot: Robot, q: npt.NDArray[np.float64], frame: int | None, out: npt.NDArray[np.float64] | None = None
+) -> npt.NDArray[np.float64]:
+    """``(N, dof)`` → ``(N, 4, 4)`` through the table's compiled kernel (into ``out`` if given)."""
     qc = np.ascontiguousarray(q, dtype=np.float64)
+    if out is None:
+        out = np.empty((qc.shape[0], 4, 4))
     if frame == 0:
-        return np.broadcast_to(robot.base, (qc.shape[0], 4, 4)).copy()
-    out = np.empty((qc.shape[0], 4, 4))
+        out[:] = robot.base
+        return out
     if qc.shape[0]:
         kernel = robot_kernel(robot, "fk", frame, fk_source)
         qf, of = qc.reshape(-1), out.reshape(-1)

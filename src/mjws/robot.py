@@ -307,23 +307,31 @@ class Robot:
             T = T @ self.tool
         return T[0] if single else T
 
-    def fk(self, q: npt.ArrayLike, frame: int | None = None) -> ArrayF:
+    def fk(self, q: npt.ArrayLike, frame: int | None = None, *, out: ArrayF | None = None) -> ArrayF:
         """Forward kinematics, compiled (see :mod:`mjws.kernels`); agrees with :meth:`fk_reference` to 1e-12.
 
         Args:
             q: ``(dof,)`` or ``(N, dof)`` joint values [rad or m].
             frame: ``None`` for ``base · A1 ⋯ An · tool``; ``k`` for ``base · A1 ⋯ Ak`` (no tool).
+            out: Optional C-contiguous float64 array of the result's shape to write into
+                (saves the allocation, which for 1e6 poses costs as much as computing them).
 
         Returns:
-            ``(4, 4)`` or ``(N, 4, 4)`` poses in the mounting frame [m].
+            ``(4, 4)`` or ``(N, 4, 4)`` poses in the mounting frame [m] (``out`` if given).
         """
         from mjws.kernels import fk_compiled
 
         self.check_frame(frame)
         qa = self.check_q(q)
         single = qa.ndim == 1
-        out = fk_compiled(self, np.atleast_2d(qa), frame)
-        return out[0] if single else out
+        q2 = np.atleast_2d(qa)
+        if out is not None:
+            if out.shape != (*qa.shape[:-1], 4, 4) or out.dtype != np.float64 or not out.flags.c_contiguous:
+                raise ValueError(f"out must be a C-contiguous float64 array of shape {(*qa.shape[:-1], 4, 4)}")
+            fk_compiled(self, q2, frame, out=out.reshape(-1, 4, 4))
+            return out
+        result = fk_compiled(self, q2, frame)
+        return result[0] if single else result
 
     def reach_bound(self) -> float:
         """An upper bound [m] on the distance of any DH frame or the tool from DH frame 0."""

@@ -1,0 +1,43 @@
+"""Shared helpers of the benchmarks (run by hand, never by the test suite)."""
+
+from __future__ import annotations
+
+import os
+import platform
+import time
+from collections.abc import Callable
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+
+def best_of(fn: Callable[[], object], repeat: int = 3) -> float:
+    """Best wall time [s] of ``repeat`` calls (the least disturbed by a noisy machine)."""
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def machine() -> str:
+    """One line describing where the numbers were measured."""
+    import mujoco
+    import numba
+    import numpy
+
+    from mjws.kernels import num_threads
+
+    cpu = platform.processor() or platform.machine()
+    return (
+        f"{os.cpu_count()} CPUs ({cpu}), {num_threads()} mjws threads, Python {platform.python_version()}, "
+        f"numpy {numpy.__version__}, numba {numba.__version__}, mujoco {mujoco.__version__}"
+    )
+
+
+def table(rows: list[tuple[str, float]], baseline: str) -> str:
+    """Markdown table of rates with ratios against the row named ``baseline``."""
+    base = dict(rows)[baseline]
+    out = ["| method | per second | × " + baseline + " |", "|---|---:|---:|"]
+    out += [f"| {name} | {rate:.3g} | {rate / base:.3g} |" for name, rate in rows]
+    return "\n".join(out)
