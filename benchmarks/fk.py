@@ -85,7 +85,10 @@ def main() -> None:
 
     np.testing.assert_allclose(robot.fk(q[:1000]), numpy_chain(robot, q[:1000]), atol=1e-12)
     rows = [
-        ("paper-style loop (numpy 4x4 per joint, per sample)", len(small) / best_of(lambda: paper_loop(robot, small), 1)),
+        (
+            "paper-style loop (numpy 4x4 per joint, per sample)",
+            len(small) / best_of(lambda: paper_loop(robot, small), 1),
+        ),
         ("mjws reference (Robot.fk_reference)", args.n / best_of(lambda: robot.fk_reference(q))),
         ("plain vectorized numpy DH chain", args.n / best_of(lambda: numpy_chain(robot, q))),
         ("numpy DH chain, einsum products", args.n / best_of(lambda: numpy_chain(robot, q, einsum=True))),
@@ -93,7 +96,10 @@ def main() -> None:
         ("MuJoCo 4 mujoco.batch forward(POS), all threads", args.n / best_of(run_batch)),
         ("mjws Robot.fk (public, allocates the output)", args.n / best_of(lambda: robot.fk(q))),
         ("mjws Robot.fk(out=...) (preallocated output)", args.n / best_of(lambda: robot.fk(q, out=out))),
-        ("mjws kernel, one thread, preallocated", args.n / best_of(lambda: kernel(q.reshape(-1), out.reshape(-1), 0, args.n))),
+        (
+            "mjws kernel, one thread, preallocated",
+            args.n / best_of(lambda: kernel(q.reshape(-1), out.reshape(-1), 0, args.n)),
+        ),
     ]
     print(f"# FK throughput, wam7, {args.n:.0e} configurations; {machine()}\n")
     print(table(rows, "plain vectorized numpy DH chain"))

@@ -11,7 +11,7 @@ import math
 import os
 import sys
 from collections.abc import Callable, Sequence
-from typing import NoReturn
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -152,6 +152,74 @@ def _cmd_check(args: argparse.Namespace) -> int:
     return 0 if report.passed else 1
 
 
+def _progress_bar(desc: str) -> tuple[Any, Callable[[int, int | None], None]]:
+    """A tqdm bar on stderr that appears only for runs longer than a second."""
+    from tqdm import tqdm
+
+    bar = tqdm(
+        total=None,
+        desc=desc,
+        unit=" samples",
+        unit_scale=True,
+        delay=1.0,
+        file=sys.stderr,
+        leave=False,
+        disable=not sys.stderr.isatty(),
+    )
+
+    def update(drawn: int, target: int | None) -> None:
+        if target is not None and bar.total != target:
+            bar.total = target
+        bar.update(drawn - bar.n)
+
+    return bar, update
+
+
+def _cmd_workspace(args: argparse.Namespace) -> int:
+    import json
+
+    from mjws.workspace import sample_workspace
+
+    robot = load_robot(args.robot)
+    bar, update = _progress_bar(f"{robot.name} workspace")
+    try:
+        ws = sample_workspace(
+            robot,
+            args.samples,
+            seed=args.seed,
+            voxel=args.voxel,
+            frame=args.frame,
+            tol=args.tol,
+            method=args.method,
+            collisions=args.collisions,
+            progress=update,
+        )
+    finally:
+        bar.close()
+    if args.output:
+        ws.save(args.output)
+    if args.json:
+        print(json.dumps(ws.metrics(), indent=2))
+    else:
+        frame = "tool" if args.frame is None else f"DH frame {args.frame}"
+        state = "converged" if ws.converged else ("fixed budget" if args.samples else "NOT converged")
+        remaining = "" if ws.est_remaining_rel is None else f", est. remaining {100 * ws.est_remaining_rel:.2g} %"
+        if ws.baseline_uniform_volume_m3 is not None:
+            remaining += f"; uniform sampling finds {ws.baseline_uniform_volume_m3:.4f} m^3 with as many samples"
+        print(
+            f"{robot.name} ({frame}): {ws.samples:.3g} samples ({state}{remaining}) in {ws.seconds:.2f} s; "
+            f"max reach {ws.max_reach_m:.4f} m from DH frame 0; "
+            f"volume {ws.volume_m3:.4f} m^3 on a {ws.voxel_m:g} m grid"
+        )
+        if ws.collisions:
+            c = ws.collisions
+            print(
+                f"  collision-aware ({c['samples']:.3g} samples): {100 * c['rejected_fraction']:.1f} % in contact; "
+                f"free volume {c['free_volume_m3']:.4f} m^3 of {c['volume_m3']:.4f} m^3"
+            )
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``mjws`` argument parser (sub-commands registered by each module's ``add_*``)."""
     parser = _Parser(prog="mjws", description="DH tables to validated MuJoCo models and workspaces.")
@@ -175,6 +243,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--targets", type=int, default=8, help="targets of the stepped check (0: skip)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.set_defaults(func=_cmd_check)
+    p = sub.add_parser("workspace", help="sample the reachable workspace: reach, volume, bounds")
+    p.add_argument("robot", metavar="ROBOT|SPEC")
+    p.add_argument("--samples", type=_positive_int, default=None, help="draw exactly N (default: until converged)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--voxel", type=_positive_float, default=0.02, metavar="M", help="voxel edge in metres (0.02)")
+    p.add_argument("--frame", type=int, default=None, metavar="K", help="DH frame K instead of the tool (5: the paper)")
+    p.add_argument("--tol", type=_positive_float, default=0.01, help="relative convergence tolerance (0.01)")
+    p.add_argument(
+        "--method", choices=("refine", "uniform", "kronecker"), default="refine", help="sampling method (refine)"
+    )
+    p.add_argument("--collisions", action="store_true", help="also the collision-free volume (MuJoCo contacts)")
+    p.add_argument("--json", action="store_true", help="print the metrics as JSON")
+    p.add_argument("-o", "--output", metavar="FILE.npz", help="save grid, subsample and metrics")
+    p.set_defaults(func=_cmd_workspace)
     for register in _EXTRA_COMMANDS:
         register(sub)
     return parser

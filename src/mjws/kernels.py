@@ -214,14 +214,18 @@ _by_robot: weakref.WeakKeyDictionary[Robot, dict[tuple[str, int | None], Callabl
 
 
 def robot_kernel(
-    robot: Robot, kind: str, frame: int | None, make_source: Callable[[Robot, int | None], str]
+    robot: Robot,
+    kind: str,
+    frame: int | None,
+    make_source: Callable[[Robot, int | None], str],
+    attr: str | None = None,
 ) -> Callable[..., None]:
-    """The compiled function ``kind`` of ``make_source(robot, frame)``, memoised per robot object."""
+    """The compiled function ``attr`` (default ``kind``) of ``make_source(robot, frame)``, memoised per robot."""
     with _lock:
         table = _by_robot.setdefault(robot, {})
         fn = table.get((kind, frame))
     if fn is None:
-        fn = getattr(kernel_module(make_source(robot, frame)), kind)
+        fn = getattr(kernel_module(make_source(robot, frame)), attr or kind)
         with _lock:
             table[(kind, frame)] = fn
     return fn
@@ -242,3 +246,180 @@ def fk_compiled(
         qf, of = qc.reshape(-1), out.reshape(-1)
         run_chunks(lambda a, b: kernel(qf, of, a, b), qc.shape[0])
     return out
+
+
+# ---- the fused workspace kernel -------------------------------------------------------
+
+_WS_BLOCK = 512
+GOLDEN = 0x9E3779B97F4A7C15
+
+
+def splitmix_key(seed: int) -> int:
+    """The 64-bit stream key of a user seed (SplitMix64 of the seed)."""
+    mask = (1 << 64) - 1
+    z = (int(seed) * GOLDEN + GOLDEN) & mask
+    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & mask
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & mask
+    return z ^ (z >> 31)
+
+
+def uniforms_reference(seed: int, index: int, dof: int) -> list[float]:
+    """The kernel's uniforms of sample ``index`` in pure Python (the definition, for tests)."""
+    mask = (1 << 64) - 1
+    key = splitmix_key(seed)
+    out = []
+    for k in range(dof):
+        z = (key + (index * dof + k + 1) * GOLDEN) & mask
+        z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & mask
+        z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & mask
+        z ^= z >> 31
+        out.append((z >> 11) * 2.0**-53)
+    return out
+
+
+def kronecker_alphas(dof: int) -> list[int]:
+    """64-bit fixed-point steps of the R_d (generalised golden ratio) sequence in ``dof`` dimensions.
+
+    ``phi`` is the positive root of ``x^(d+1) = x + 1``; step k is ``frac(phi^-(k+1))``.
+    """
+    phi = 2.0
+    for _ in range(200):
+        phi = (1.0 + phi) ** (1.0 / (dof + 1))
+    return [int((phi ** -(k + 1)) % 1.0 * 2.0**64) & ((1 << 64) - 1) for k in range(dof)]
+
+
+def kronecker_shifts(seed: int, dof: int) -> list[int]:
+    """The seeded random shift (Cranley-Patterson rotation) of each dimension."""
+    return [splitmix_key(splitmix_key(seed) ^ (k + 1)) for k in range(dof)]
+
+
+WS_STATS = 10  # [max r², its index, min xyz, max xyz, captures, overflow] (+ dof: the best q)
+
+
+def workspace_source(robot: Robot, frame: int | None, method: str = "uniform") -> str:
+    """Source of the fused ``ws`` kernel: draw → position → voxel, never storing a pose.
+
+    ``ws(key, shifts, seeds, nseeds, sig, start, stop, lo, span, origin, inv_voxel, nx, ny, nz,
+    grid, prev, pts, npts, center, stats, cap_v, cap_q, capmax)`` draws samples ``start:stop``:
+
+    * ``"uniform"``: joint k of sample i is ``lo_k + span_k·u``, ``u`` the SplitMix64 output of
+      counter ``i·dof + k`` in the stream ``key`` (iid);
+    * ``"kronecker"``: ``u = frac(shifts_k + i·alpha_k)``, a randomised R_d low-discrepancy
+      sequence, exact in 64-bit fixed point;
+    * ``"perturb"``: seed configuration ``i mod nseeds`` of ``seeds`` plus a triangular step of
+      standard deviation ``sig_k`` (from the same counter stream), clipped to the limits.
+
+    Any sample depends only on its index, so a split over threads changes nothing. Each
+    position increments its voxel of ``grid`` (flat ``uint32``); samples ``i < npts`` go to
+    ``pts``; with ``capmax > 0``, samples landing in voxels with ``prev[v] <= 3`` (the
+    sparsely hit ones, counted before this call) are captured, in index order, to
+    ``cap_v``/``cap_q``. ``stats`` receives :data:`WS_STATS` numbers and the best q.
+    """
+    dof = robot.dof
+    B = _WS_BLOCK
+    code = chain_code(robot, frame, [f"x{k}" for k in range(dof)])
+
+    def mix(counter: str) -> list[str]:
+        return [
+            f"z = key + np.uint64({counter}) * GOLD",
+            "z = (z ^ (z >> S30)) * M1",
+            "z = (z ^ (z >> S27)) * M2",
+            "z = z ^ (z >> S31)",
+        ]
+
+    draw = ["sd = (i % nseeds) * " + str(dof)] if method == "perturb" else []
+    for k in range(dof):
+        if method == "kronecker":
+            draw += [f"z = shifts[{k}] + np.uint64(i) * ALPHA{k}"]
+            draw += [f"x{k} = lo[{k}] + span[{k}] * (float(z >> S11) * INV53)"]
+        elif method == "perturb":
+            draw += [*mix(f"2 * (i * {dof} + {k}) + 1"), "u1 = float(z >> S11) * INV53"]
+            draw += [*mix(f"2 * (i * {dof} + {k}) + 2"), "u2 = float(z >> S11) * INV53"]
+            draw += [
+                f"x{k} = seeds[sd + {k}] + sig[{k}] * SQRT6 * (u1 + u2 - 1.0)",
+                f"x{k} = min(max(x{k}, lo[{k}]), lo[{k}] + span[{k}])",
+            ]
+        else:
+            draw += mix(f"i * {dof} + {k + 1}")
+            draw += [f"x{k} = lo[{k}] + span[{k}] * (float(z >> S11) * INV53)"]
+    body = draw + [f"qs[{k * B} + j] = x{k}" for k in range(dof)] + code.lines
+    for r in range(3):
+        body.append(f"ps[{r * B} + j] = {code.entries[r][3].expr()}")
+    lines = [
+        *_header(),
+        f"GOLD = np.uint64({GOLDEN})",
+        "M1 = np.uint64(0xBF58476D1CE4E5B9)",
+        "M2 = np.uint64(0x94D049BB133111EB)",
+        "S30 = np.uint64(30)",
+        "S27 = np.uint64(27)",
+        "S31 = np.uint64(31)",
+        "S11 = np.uint64(11)",
+        "INV53 = 2.0 ** -53",
+        "SQRT6 = 6.0 ** 0.5",
+        *[f"ALPHA{k} = np.uint64({a})" for k, a in enumerate(kronecker_alphas(dof))],
+        "",
+        "@numba.njit(nogil=True, cache=True, fastmath={'contract'}, boundscheck=False)",
+        "def ws(key, shifts, seeds, nseeds, sig, start, stop, lo, span, origin, inv_voxel, nx, ny, nz,",
+        "       grid, prev, pts, npts, center, stats, cap_v, cap_q, capmax):",
+        f"    ps = np.empty({3 * B})",
+        f"    qs = np.empty({dof * B})",
+        "    best = -1.0",
+        "    best_i = -1",
+        "    ncap = 0",
+        "    over = 0",
+        "    mnx = mny = mnz = np.inf",
+        "    mxx = mxy = mxz = -np.inf",
+        f"    for i0 in range(start, stop, {B}):",
+        f"        m = min({B}, stop - i0)",
+        "        for j in range(m):",
+        "            i = i0 + j",
+        *_indent(body, 12),
+        "        for j in range(m):",
+        "            x = ps[j]",
+        f"            y = ps[{B} + j]",
+        f"            zz = ps[{2 * B} + j]",
+        "            dx = x - center[0]",
+        "            dy = y - center[1]",
+        "            dz = zz - center[2]",
+        "            r2 = dx * dx + dy * dy + dz * dz",
+        "            if r2 > best:",
+        "                best = r2",
+        "                best_i = i0 + j",
+        f"                for k in range({dof}):",
+        f"                    stats[{WS_STATS} + k] = qs[k * {B} + j]",
+        "            mnx = min(mnx, x)",
+        "            mny = min(mny, y)",
+        "            mnz = min(mnz, zz)",
+        "            mxx = max(mxx, x)",
+        "            mxy = max(mxy, y)",
+        "            mxz = max(mxz, zz)",
+        "            ix = min(max(int((x - origin[0]) * inv_voxel), 0), nx - 1)",
+        "            iy = min(max(int((y - origin[1]) * inv_voxel), 0), ny - 1)",
+        "            iz = min(max(int((zz - origin[2]) * inv_voxel), 0), nz - 1)",
+        "            v = (ix * ny + iy) * nz + iz",
+        "            grid[v] += np.uint32(1)",
+        "            if capmax > 0 and prev[v] <= 3:",
+        "                if ncap < capmax:",
+        "                    cap_v[ncap] = v",
+        f"                    for k in range({dof}):",
+        f"                        cap_q[ncap * {dof} + k] = qs[k * {B} + j]",
+        "                    ncap += 1",
+        "                else:",
+        "                    over = 1",
+        "            if i0 + j < npts:",
+        "                p = 3 * (i0 + j)",
+        "                pts[p] = x",
+        "                pts[p + 1] = y",
+        "                pts[p + 2] = zz",
+        "    stats[0] = best",
+        "    stats[1] = best_i",
+        "    stats[2] = mnx",
+        "    stats[3] = mny",
+        "    stats[4] = mnz",
+        "    stats[5] = mxx",
+        "    stats[6] = mxy",
+        "    stats[7] = mxz",
+        "    stats[8] = ncap",
+        "    stats[9] = over",
+    ]
+    return "\n".join(lines) + "\n"

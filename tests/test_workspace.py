@@ -1,0 +1,236 @@
+"""The Monte Carlo workspace against closed forms, and its guarantees.
+
+Voxel error: a voxel counts when any sample lands in it, so the occupied volume of a
+fully sampled set exceeds the true volume by the boundary voxels' outside parts, about
+half a voxel layer: ``(2/π)·L·h`` for a curve of length L in 2-D (Buffon: a curve crosses
+``(4/π)·L/h`` squares of edge h) and ``(3/4)·S·h`` for a surface of area S in 3-D (a
+plane crosses ``(3/2)·S/h²`` cubes on average). The tests allow ±50 % around that.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import os
+import resource
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import mjws
+from mjws.workspace import draw_configurations, sample_workspace
+
+TWO_R = """
+name = "planar2r"
+convention = "standard"
+length_unit = "m"
+angle_unit = "rad"
+[[joint]]
+type = "revolute"
+a = 0.6
+d = 0
+alpha = 0
+limits = ["-pi", "pi"]
+[[joint]]
+type = "revolute"
+a = 0.4
+d = 0
+alpha = 0
+limits = ["-pi", "pi"]
+"""
+
+SHELL = """
+name = "spherical"
+convention = "standard"
+length_unit = "m"
+angle_unit = "rad"
+[[joint]]
+type = "revolute"
+a = 0
+d = 0
+alpha = "-pi/2"
+limits = ["-pi", "pi"]
+[[joint]]
+type = "revolute"
+a = 0
+d = 0
+alpha = "pi/2"
+limits = ["-pi", "pi"]
+[[joint]]
+type = "prismatic"
+a = 0
+theta = 0
+alpha = 0
+limits = [0.3, 0.6]
+"""
+
+
+@pytest.mark.parametrize("method", ["uniform", "refine"])
+def test_planar_2r_annulus_area(write_spec, method: str) -> None:
+    robot = mjws.load_robot(write_spec(TWO_R))
+    h = 0.01
+    ws = sample_workspace(robot, 4_000_000, voxel=h, method=method)
+    area = np.count_nonzero(ws.grid.sum(axis=2)) * h * h
+    exact = math.pi * (1.0**2 - 0.2**2)
+    excess = (2 / math.pi) * (2 * math.pi * (1.0 + 0.2)) * h  # half a boundary layer, both circles
+    assert exact + 0.5 * excess < area < exact + 1.5 * excess, (area, exact, excess)
+    assert 1.0 - 1e-4 < ws.max_reach_m <= 1.0 + 1e-12
+    # The hole: no occupied column lies wholly inside r < 0.2.
+    cols = np.argwhere(ws.grid.sum(axis=2) > 0)
+    centres = np.asarray(ws.grid_origin_m[:2]) + (cols + 0.5) * h
+    assert np.linalg.norm(centres, axis=1).min() > 0.2 - h
+
+
+@pytest.mark.parametrize("method", ["uniform", "refine"])
+def test_spherical_arm_shell_volume(write_spec, method: str) -> None:
+    robot = mjws.load_robot(write_spec(SHELL))
+    h = 0.02
+    ws = sample_workspace(robot, 4_000_000, voxel=h, method=method)
+    exact = 4 / 3 * math.pi * (0.6**3 - 0.3**3)
+    excess = 0.75 * 4 * math.pi * (0.6**2 + 0.3**2) * h
+    assert exact + 0.5 * excess < ws.volume_m3 < exact + 1.5 * excess, (ws.volume_m3, exact, excess)
+    assert 0.6 - 1e-4 < ws.max_reach_m <= 0.6 + 1e-12
+    np.testing.assert_allclose(ws.bbox_max_m, [0.6, 0.6, 0.6], atol=2e-3)
+
+
+@pytest.mark.parametrize("name", mjws.list_robots())
+def test_reach_is_bounded_by_the_link_lengths(name: str) -> None:
+    robot = mjws.load_robot(name)
+    ws = sample_workspace(robot, 200_000)
+    assert ws.max_reach_m <= robot.reach_bound()
+    assert np.all(np.asarray(ws.bbox_max_m) - robot.base[:3, 3] <= robot.reach_bound())
+
+
+def test_wam_reach_matches_the_closed_form() -> None:
+    ws = sample_workspace(mjws.load_robot("wam7"), 4_000_000)
+    exact = math.hypot(0.55, 0.045) + math.hypot(0.3, 0.045) + 0.06
+    assert exact - 2e-3 < ws.max_reach_m <= exact + 1e-12
+    q = np.asarray(ws.max_reach_q)
+    p = mjws.load_robot("wam7").fk(q)[:3, 3] - [0, 0, 0.346]
+    assert np.linalg.norm(p) == pytest.approx(ws.max_reach_m, abs=1e-12)
+
+
+@pytest.mark.parametrize("method", ["uniform", "kronecker"])
+def test_kernel_draws_are_the_defined_stream(method: str) -> None:
+    """The fused kernel's samples are the counter-based stream: its plotting subsample is fk(draws)."""
+    for name, frame in (("wam6", None), ("wam7", 5), ("smokie", 3)):
+        robot = mjws.load_robot(name)
+        ws = sample_workspace(robot, 64, seed=11, frame=frame, method=method, points=64)
+        q = draw_configurations(robot, 11, 0, 64, method)
+        np.testing.assert_allclose(ws.points, robot.fk(q, frame=frame)[:, :3, 3], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("method", ["uniform", "refine"])
+def test_same_seed_same_numbers_at_any_thread_count(monkeypatch, method: str) -> None:
+    robot = mjws.load_robot("smokie")
+    results = []
+    for threads in ("1", "2", "3"):
+        monkeypatch.setenv("MJWS_NUM_THREADS", threads)
+        results.append(sample_workspace(robot, 3_000_000, seed=5, method=method))
+    for other in results[1:]:
+        np.testing.assert_array_equal(other.grid, results[0].grid)
+        np.testing.assert_array_equal(other.points, results[0].points)
+        a, b = results[0].metrics(), other.metrics()
+        for key in ("seconds", "samples_per_s"):
+            a.pop(key), b.pop(key)
+        assert a == b
+    assert results[0].samples == 3_000_000
+    monkeypatch.setenv("MJWS_NUM_THREADS", "2")
+    assert sample_workspace(robot, 3_000_000, seed=6, method=method).volume_m3 != results[0].volume_m3
+
+
+def test_cli_deterministic_under_numba_num_threads() -> None:
+    outs = []
+    for threads in ("1", "2"):
+        env = dict(os.environ, NUMBA_NUM_THREADS=threads)
+        env.pop("MJWS_NUM_THREADS", None)
+        proc = subprocess.run(
+            [sys.executable, "-m", "mjws.cli", "workspace", "wam7", "--samples", "1000000", "--seed", "3", "--json"],
+            capture_output=True, text=True, env=env, check=True,
+        )  # fmt: skip
+        m = json.loads(proc.stdout)
+        outs.append({k: v for k, v in m.items() if k not in ("seconds", "samples_per_s")})
+    assert outs[0] == outs[1]
+    assert outs[0]["samples"] == 1_000_000
+
+
+def test_memory_is_bounded_by_the_grid() -> None:
+    robot = mjws.load_robot("wam7")
+    sample_workspace(robot, 1_000_000, method="uniform", points=0)  # compiled, pools warm
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux
+    ws = sample_workspace(robot, 100_000_000, method="uniform", points=0)
+    grown_mib = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) / 1024
+    grid_mib = ws.grid.nbytes / 2**20
+    assert ws.samples == 100_000_000
+    # Positions alone would be 2.4 GB; the run may hold a few grids (one per thread, the sum).
+    assert grown_mib < 8 * grid_mib + 64, (grown_mib, grid_mib)
+
+
+def test_convergence_mode_reports_its_history() -> None:
+    ws = sample_workspace(mjws.load_robot("wam7"))
+    assert ws.converged and ws.est_remaining_rel is not None and ws.est_remaining_rel < 0.01
+    samples = [n for n, _ in ws.convergence]
+    assert samples == sorted(samples) and samples[-1] == ws.samples
+    assert all(b == 2 * a for a, b in itertools.pairwise(samples))
+    volumes = [v for _, v in ws.convergence]
+    assert volumes == sorted(volumes) and volumes[-1] == ws.volume_m3
+
+
+def test_refine_beats_uniform_at_equal_budget() -> None:
+    ws = sample_workspace(mjws.load_robot("smokie"), 4_000_000, method="refine")
+    assert ws.baseline_uniform_volume_m3 is not None
+    assert ws.volume_m3 > 1.05 * ws.baseline_uniform_volume_m3
+    assert ws.samples == 4_000_000
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "pattern"),
+    [
+        ({"samples": -5}, "samples must be a positive integer"),
+        ({"samples": 0}, "samples must be a positive integer"),
+        ({"voxel": 0.0}, "voxel must be a positive length"),
+        ({"voxel": float("nan")}, "voxel must be a positive length"),
+        ({"voxel": 1e-5}, "needs a .* grid"),
+        ({"frame": 8}, r"frame must be None \(the tool\) or an int in 0..7"),
+        ({"tol": 0.0}, r"tol must be in \(0, 1\)"),
+        ({"method": "sobol"}, "method must be"),
+    ],
+)
+def test_bad_arguments(kwargs, pattern) -> None:
+    with pytest.raises(ValueError, match=pattern):
+        sample_workspace(mjws.load_robot("wam7"), **({"samples": 1000} | kwargs))
+
+
+def test_cli_json_and_npz(tmp_path, capsys) -> None:
+    from mjws.cli import main
+
+    out = tmp_path / "ws.npz"
+    assert (
+        main(["workspace", "wam6", "--samples", "200000", "--voxel", "0.05", "--frame", "5", "--json", "-o", str(out)])
+        == 0
+    )
+    m = json.loads(capsys.readouterr().out)
+    for key in ("samples", "seed", "max_reach_m", "volume_m3", "voxel_m", "bbox_min_m", "bbox_max_m"):
+        assert key in m
+    assert m["samples"] == 200_000 and m["voxel_m"] == 0.05 and m["frame"] == 5
+    data = np.load(out)
+    assert json.loads(str(data["metrics"]))["volume_m3"] == m["volume_m3"]
+    assert data["grid"].sum() == 200_000 and data["points"].shape == (100_000, 3)
+    assert main(["workspace", "wam6", "--samples", "-3"]) == 2
+
+
+def test_collision_aware_workspace() -> None:
+    from mjws.collisions import in_collision
+
+    robot = mjws.load_robot("wam7")
+    ws = sample_workspace(robot, 100_000, collisions=True, collision_samples=20_000)
+    c = ws.collisions
+    assert c is not None and c["samples"] == 20_000
+    assert 0.0 < c["rejected_fraction"] < 1.0
+    assert c["free_volume_m3"] < c["volume_m3"]
+    folded = robot.home.copy()
+    folded[1], folded[3] = 2.0, 3.1  # shoulder forward and elbow fully bent: the hand hits the base
+    assert in_collision(robot, np.stack([robot.home, folded])).tolist() == [False, True]
