@@ -16,11 +16,11 @@
   </default>
   <worldbody>
     <body name="base" childclass="wam6">
-      <inertial pos="0 0 0.162633" mass="4.8682" diaginertia="0.0810013 0.0810013 0.00827623" />
+      <inertial pos="0 0 0.168957" mass="3.81457" diaginertia="0.0429462 0.0429462 0.00676033" />
       <geom class="visual" size="0.0702 0.01" pos="0 0 0.01" type="cylinder" rgba="0.15 0.15 0.17 1" />
       <geom class="collision" size="0.0702 0.01" pos="0 0 0.01" type="cylinder" />
-      <geom class="visual" size="0.0585 0.173" pos="0 0 0.173" quat="0 1 0 0" type="capsule" rgba="0.85 0.86 0.88 1" />
-      <geom class="collision" size="0.0585 0.173" pos="0 0 0.173" quat="0 1 0 0" type="capsule" />
+      <geom class="visual" size="0.0585 0.163" pos="0 0 0.183" type="cylinder" rgba="0.15 0.15 0.17 1" />
+      <geom class="collision" size="0.0585 0.163" pos="0 0 0.183" type="cylinder" />
       <site name="frame0" pos="0 0 0.346" />
       <body name="link1" pos="0 0 0.346">
         <inertial pos="-0.00443 -0.000659999999999993 -0.12189" mass="10.7677" fullinertia="0.13488 0.090463 0.113284 -0.000125 0.00213 -0.000686000000000001" />

@@ -1,6 +1,9 @@
 """mjws: DH tables → validated MuJoCo models and Monte Carlo workspaces."""
 
-from mjws import mjcf
+from mjws import (
+    _gl,  # noqa: F401  (first: picks MuJoCo's GL backend before mujoco is imported)
+    mjcf,
+)
 from mjws.crosscheck import CrosscheckReport, crosscheck
 from mjws.errors import CheckError, MjwsError, RenderError, SpecError
 from mjws.mjcf import build_mjcf, build_scene, compile_model, write_model_folder

@@ -8,17 +8,15 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import sys
+import time
 from collections.abc import Callable, Sequence
 from typing import Any, NoReturn
 
 import numpy as np
 
-# MuJoCo picks its GL backend at import time; matplotlib its backend at first use.
-os.environ.setdefault("MUJOCO_GL", "egl")
-os.environ.setdefault("MPLBACKEND", "Agg")
-
+# MuJoCo picks its GL backend at import time: mjws._gl (imported first by the package)
+# defaults MUJOCO_GL to egl and disarms an unusable value; matplotlib gets Agg.
 from mjws.errors import MjwsError
 from mjws.robot import Robot
 from mjws.spec import from_si, list_robots, load_robot
@@ -220,6 +218,21 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_study(args: argparse.Namespace) -> int:
+    from mjws.study import run_study
+
+    t0 = time.perf_counter()
+    result = run_study(args.robots or None, samples=args.samples, seed=args.seed, out_dir=args.out)
+    for r in result.robots:
+        w, c = r.workspace, r.check
+        print(
+            f"{r.robot.name}: reach {w.max_reach_m:.4f} m, volume {w.volume_m3:.3f} m^3 ({w.samples:.3g} samples); "
+            f"cross-check {'PASS' if c.passed else 'FAIL'} ({c.max_pos_err_m:.1e} m)"
+        )
+    print(f"wrote {result.report} and {len(result.robots)} robot folders in {time.perf_counter() - t0:.1f} s")
+    return 0 if result.passed else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``mjws`` argument parser (sub-commands registered by each module's ``add_*``)."""
     parser = _Parser(prog="mjws", description="DH tables to validated MuJoCo models and workspaces.")
@@ -257,6 +270,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
     p.add_argument("-o", "--output", metavar="FILE.npz", help="save grid, subsample and metrics")
     p.set_defaults(func=_cmd_workspace)
+    p = sub.add_parser("study", help="the whole study: models, cross-checks, workspaces, figures, report")
+    p.add_argument("robots", nargs="*", metavar="ROBOT|SPEC", help="default: every bundled robot")
+    p.add_argument("--samples", type=_positive_int, default=None, help="workspace samples (default: until converged)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default="renders", metavar="DIR", help="output folder (renders/)")
+    p.set_defaults(func=_cmd_study)
     for register in _EXTRA_COMMANDS:
         register(sub)
     return parser

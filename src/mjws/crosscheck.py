@@ -155,11 +155,12 @@ def _compare_compiled(robot: Robot, q: ArrayF, sids: list[int], xpos: ArrayF, xm
 
 
 def _compare(robot: Robot, q: ArrayF, frames: list[int | None], xpos: ArrayF, xmat: ArrayF) -> tuple[ArrayF, ArrayF]:
-    """Per (config, site): position error [m] and rotation error [rad]."""
+    """Per (config, site): position error [m] and rotation error [rad], from the numpy reference chain
+    (used for a handful of configurations: naming the worst site needs no compiled kernel per frame)."""
     pos = np.empty(xpos.shape[:2])
     rot = np.empty(xpos.shape[:2])
     for s, frame in enumerate(frames):
-        T = robot.fk(q, frame=frame)
+        T = robot.fk_reference(q, frame=frame).reshape(-1, 4, 4)
         pos[:, s] = np.linalg.norm(T[:, :3, 3] - xpos[:, s], axis=1)
         rot[:, s] = rotation_angle_between(T[:, :3, :3], xmat[:, s].reshape(-1, 3, 3))
     return pos, rot
@@ -310,7 +311,7 @@ def _stepped(
         joint_err = max(joint_err, float(np.abs(data.qpos[qadr] - target).max()))
         mujoco.mj_kinematics(model, data)
         flange_err = max(flange_err, float(np.linalg.norm(data.site_xpos[flange_id] - robot.fk(target)[:3, 3])))
-    pos, rot = _compare(robot, np.array(qs), frames, np.array(xpos), np.array(xmat))
+    pos, rot = _compare_compiled(robot, np.array(qs), list(range(len(sids))), np.array(xpos), np.array(xmat))
     return SteppedReport(
         steps=len(qs),
         targets=ntargets,

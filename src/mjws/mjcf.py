@@ -139,7 +139,9 @@ def _base_geoms(robot: Robot) -> list[tuple[str, list[float], list[float]]]:
     h = max(0.02, 0.25 * r)
     out: list[tuple[str, list[float], list[float]]] = [("cylinder", [1.2 * r, h / 2, 0.0], [0.0, 0.0, h / 2])]
     top = robot.base[:3, 3]
-    if float(np.linalg.norm(top)) > 1e-6:
+    if float(np.linalg.norm(top[:2])) < 1e-9 and top[2] > h:  # a column up to a raised DH frame 0
+        out.append(("cylinder", [r, (top[2] - h) / 2, 0.0], [0.0, 0.0, (top[2] + h) / 2]))
+    elif float(np.linalg.norm(top)) > 1e-6:
         out.append(("capsule", [r, 0.0, 0.0], [0.0, 0.0, 0.0, *top]))
     return out
 

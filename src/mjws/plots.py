@@ -1,0 +1,145 @@
+"""The paper's four workspace views as matplotlib figures, and a density cross-section.
+
+Views (as MATLAB's ``view`` in the paper): ``iso`` (MATLAB azimuth −37.5°, elevation 30°),
+``top`` (X-Y), ``side_xz`` (X-Z) and ``side_yz`` (Y-Z). Points are the workspace's
+plotting subsample, rasterised, coloured by the local sample density (log10 of the hits
+in their voxel: the thin outer shell is where uniform sampling is sparse); the arm at
+``home`` is drawn as its DH skeleton. Axes in metres, in the mounting frame, equal aspect.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt
+import numpy as np
+import numpy.typing as npt
+from matplotlib.colors import Normalize
+
+from mjws.io import atomic_write_bytes
+from mjws.robot import Robot
+from mjws.workspace import Workspace
+
+__all__ = ["VIEW_NAMES", "plot_section", "plot_views", "point_density", "skeleton"]
+
+VIEW_NAMES = ("iso", "top", "side_xz", "side_yz")
+_AXES = {"top": (0, 1), "side_xz": (0, 2), "side_yz": (1, 2)}
+_LABEL = "xyz"
+ArrayF = npt.NDArray[np.float64]
+
+
+def skeleton(robot: Robot, q: ArrayF | None = None) -> ArrayF:
+    """``(n + 3, 3)`` polyline: mount, DH frames 0…n and the tool, at ``q`` (default home)."""
+    q = robot.home if q is None else q
+    frames = [robot.fk_reference(q, frame=k)[:3, 3] for k in range(robot.n_joints + 1)]
+    return np.array([np.zeros(3), *frames, robot.fk_reference(q)[:3, 3]])
+
+
+def point_density(ws: Workspace) -> ArrayF:
+    """log10 of the hit count of each subsample point's voxel."""
+    if not len(ws.points):
+        return np.zeros(0)
+    idx = np.floor((ws.points - np.asarray(ws.grid_origin_m)) / ws.voxel_m).astype(np.int64)
+    idx = np.clip(idx, 0, np.asarray(ws.grid.shape) - 1)
+    return np.log10(np.maximum(ws.grid[idx[:, 0], idx[:, 1], idx[:, 2]], 1).astype(np.float64))
+
+
+def _limits(robot: Robot, ws: Workspace) -> tuple[ArrayF, float]:
+    lo, hi = np.asarray(ws.bbox_min_m), np.asarray(ws.bbox_max_m)
+    lo, hi = np.minimum(lo, 0.0), np.maximum(hi, 0.0)  # keep the mount in view
+    return (lo + hi) / 2, float((hi - lo).max()) / 2 * 1.08
+
+
+def _figure_png(fig: plt.Figure) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def plot_views(robot: Robot, ws: Workspace, out_dir: str | Path, *, size_px: int = 900) -> list[Path]:
+    """Writes ``{iso,top,side_xz,side_yz}.png`` (``size_px`` square) into ``out_dir``; returns the paths."""
+    out = Path(out_dir)
+    pts = ws.points
+    dens = point_density(ws)
+    norm = Normalize(vmin=0.0, vmax=max(float(dens.max()) if len(dens) else 1.0, 1e-9))
+    centre, half = _limits(robot, ws)
+    arm = skeleton(robot)
+    frame = "flange" if ws.frame is None else f"DH frame {ws.frame}"
+    written = []
+    for view in VIEW_NAMES:
+        inches = size_px / 100
+        fig = plt.figure(figsize=(inches, inches), layout="constrained")
+        if view == "iso":
+            ax = fig.add_subplot(projection="3d")
+            ax.view_init(elev=30, azim=-127.5)  # MATLAB's view(3): az -37.5° from -y is -127.5° from +x
+            sc = ax.scatter(pts[:, 0], pts[:, 1], pts[:, 2], c=dens, s=0.6, cmap="viridis", norm=norm, alpha=0.5,
+                            linewidths=0, rasterized=True, depthshade=False)  # fmt: skip
+            ax.plot(*arm.T, "-o", color="crimson", lw=3, ms=4, label="arm at home (DH skeleton)")
+            for axis, (lo, hi) in zip("xyz", zip(centre - half, centre + half, strict=True), strict=True):
+                getattr(ax, f"set_{axis}lim")(lo, hi)
+                getattr(ax, f"set_{axis}label")(f"{axis} (m)")
+            ax.set_box_aspect((1, 1, 1))
+        else:
+            i, j = _AXES[view]
+            ax = fig.add_subplot()
+            order = np.argsort(pts[:, 3 - i - j]) if view == "top" else np.arange(len(pts))
+            sc = ax.scatter(pts[order, i], pts[order, j], c=dens[order], s=0.6, cmap="viridis", norm=norm,
+                            alpha=0.5, linewidths=0, rasterized=True)  # fmt: skip
+            ax.plot(arm[:, i], arm[:, j], "-o", color="crimson", lw=3, ms=4, label="arm at home (DH skeleton)")
+            ax.set_xlim(centre[i] - half, centre[i] + half)
+            ax.set_ylim(centre[j] - half, centre[j] + half)
+            ax.set_aspect("equal")
+            ax.set_xlabel(f"{_LABEL[i]} (m)")
+            ax.set_ylabel(f"{_LABEL[j]} (m)")
+            ax.grid(True, lw=0.3, alpha=0.5)
+        ax.legend(loc="upper right", fontsize=9)
+        fig.colorbar(sc, ax=ax, shrink=0.6, label="log10 samples in the point's voxel")
+        title = {
+            "iso": "isometric",
+            "top": "top view (X-Y)",
+            "side_xz": "side view (X-Z)",
+            "side_yz": "side view (Y-Z)",
+        }
+        ax.set_title(
+            f"{robot.name} workspace of the {frame}, {title[view]}\n"
+            f"{ws.samples:.3g} samples ({ws.method}), volume {ws.volume_m3:.3f} m³ ({ws.voxel_m * 100:g} cm voxels), "
+            f"reach {ws.max_reach_m:.3f} m",
+            fontsize=10,
+        )
+        written.append(atomic_write_bytes(out / f"{view}.png", _figure_png(fig)))
+    return written
+
+
+def plot_section(robot: Robot, ws: Workspace, out_dir: str | Path, *, size_px: int = 900) -> Path:
+    """Writes ``section_xz.png``: the hit density in the voxel layer through DH frame 0's z axis (y = y0)."""
+    y0 = robot.base[1, 3]
+    iy = int(np.clip(np.floor((y0 - ws.grid_origin_m[1]) / ws.voxel_m), 0, ws.grid.shape[1] - 1))
+    layer = ws.grid[:, iy, :].T.astype(np.float64)
+    inches = size_px / 100
+    fig, ax = plt.subplots(figsize=(inches, inches * 0.85), layout="constrained")
+    x0, z0 = ws.grid_origin_m[0], ws.grid_origin_m[2]
+    extent = (x0, x0 + layer.shape[1] * ws.voxel_m, z0, z0 + layer.shape[0] * ws.voxel_m)
+    shown = np.ma.masked_equal(layer, 0)
+    im = ax.imshow(np.ma.log10(shown), origin="lower", extent=extent, cmap="magma", interpolation="nearest")
+    arm = skeleton(robot)
+    ax.plot(arm[:, 0], arm[:, 2], "-o", color="deepskyblue", lw=2, ms=3, label="arm at home")
+    ax.set_aspect("equal")
+    centre, half = _limits(robot, ws)
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[2] - half, centre[2] + half)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("z (m)")
+    ax.legend(loc="upper right", fontsize=9)
+    fig.colorbar(im, ax=ax, shrink=0.7, label="log10 samples per voxel")
+    ax.set_title(
+        f"{robot.name}: sample density in the voxel layer y = {y0:.3f} m (through the base axis)\n"
+        f"white: never reached in {ws.samples:.3g} samples",
+        fontsize=10,
+    )
+    return atomic_write_bytes(Path(out_dir) / "section_xz.png", _figure_png(fig))

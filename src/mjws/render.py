@@ -1,0 +1,177 @@
+"""Offscreen MuJoCo renders of the arm inside its workspace, and an animation.
+
+``mujoco.Renderer`` renders the scene's four named cameras with the arm at ``home`` and the
+workspace subsample added to the :class:`mujoco.MjvScene` as small boxes coloured by
+height. Shadows and reflections are off and the boxes have 12 triangles each, which is
+what keeps Mesa's software rasteriser (llvmpipe, no GPU) at a fraction of a second per
+image. The floor is drawn translucent so that the part of the workspace below the mount
+stays visible.
+
+When no OpenGL context can be made, :class:`~mjws.errors.RenderError` says why in one line
+and how to fix it; callers (the study) then write everything else.
+"""
+
+from __future__ import annotations
+
+import io
+import itertools
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+import numpy.typing as npt
+
+from mjws import _gl
+from mjws.errors import RenderError
+from mjws.io import atomic_write_bytes
+from mjws.mjcf import compile_model
+from mjws.plots import VIEW_NAMES
+from mjws.robot import Robot
+from mjws.workspace import Workspace
+
+__all__ = ["MAX_POINTS", "render_animation", "render_views", "renderer"]
+
+MAX_POINTS = 20_000
+ArrayF = npt.NDArray[np.float64]
+
+
+@contextmanager
+def renderer(robot: Robot, size: int) -> Iterator[tuple[object, object, object]]:
+    """Yields ``(mujoco.Renderer, MjModel, MjData)`` for the robot's scene; closes the GL context after.
+
+    Raises:
+        RenderError: No OpenGL context (the message names the cause and the fix).
+    """
+    if _gl.GL_PROBLEM is not None:
+        raise RenderError(f"no offscreen rendering: {_gl.GL_PROBLEM}; {_gl.FIX}")
+    import mujoco
+
+    model = compile_model(robot)
+    model.vis.global_.offwidth = max(model.vis.global_.offwidth, size)
+    model.vis.global_.offheight = max(model.vis.global_.offheight, size)
+    floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    if floor >= 0:
+        model.geom_rgba[floor] = [0.55, 0.6, 0.65, 0.35]
+        model.geom_matid[floor] = -1
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "home"))
+    mujoco.mj_forward(model, data)
+    try:
+        r = mujoco.Renderer(model, height=size, width=size, max_geom=MAX_POINTS + 2000)
+    except Exception as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise RenderError(f"no OpenGL context for offscreen rendering ({first}); {_gl.FIX}") from None
+    try:
+        yield r, model, data
+    finally:
+        r.close()
+
+
+def _scene_option() -> object:
+    import mujoco
+
+    opt = mujoco.MjvOption()
+    opt.geomgroup[:] = 0
+    opt.geomgroup[0] = opt.geomgroup[2] = 1  # the floor and the visual geoms, not the collision ones
+    return opt
+
+
+def _flags_off(scene: object) -> None:
+    import mujoco
+
+    scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0  # type: ignore[attr-defined]
+    scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0  # type: ignore[attr-defined]
+
+
+def _add_points(scene: object, points: ArrayF, size: float) -> None:
+    """Appends one small box per point to the scene, coloured by height (viridis)."""
+    import mujoco
+
+    if not len(points):
+        return
+    z = points[:, 2]
+    colours = matplotlib.colormaps["viridis"]((z - z.min()) / max(float(np.ptp(z)), 1e-9))
+    colours[:, 3] = 0.85
+    half = np.array([size, size, size])
+    eye = np.eye(3).ravel()
+    n0 = scene.ngeom  # type: ignore[attr-defined]
+    room = scene.maxgeom - n0  # type: ignore[attr-defined]
+    for k, (p, c) in enumerate(zip(points[:room], colours[:room], strict=False)):
+        mujoco.mjv_initGeom(scene.geoms[n0 + k], mujoco.mjtGeom.mjGEOM_BOX, half, p, eye, c.astype(np.float32))  # type: ignore[attr-defined]
+    scene.ngeom = n0 + min(room, len(points))  # type: ignore[attr-defined]
+
+
+def _png(pixels: npt.NDArray[np.uint8]) -> bytes:
+    import imageio.v3 as iio
+
+    buf = io.BytesIO()
+    iio.imwrite(buf, pixels, extension=".png")
+    return buf.getvalue()
+
+
+def render_views(robot: Robot, ws: Workspace, out_dir: str | Path, *, size: int = 800) -> list[Path]:
+    """Writes ``render_{iso,top,side_xz,side_yz}.png``; returns the paths.
+
+    Raises:
+        RenderError: No OpenGL context.
+    """
+    pts = ws.points[:MAX_POINTS]
+    box = max(0.002, 0.0025 * robot.reach_bound())
+    written = []
+    with renderer(robot, size) as (r, _model, data):
+        opt = _scene_option()
+        for view in VIEW_NAMES:
+            r.update_scene(data, camera=view, scene_option=opt)  # type: ignore[attr-defined]
+            _flags_off(r.scene)  # type: ignore[attr-defined]
+            _add_points(r.scene, pts, box)  # type: ignore[attr-defined]
+            written.append(atomic_write_bytes(Path(out_dir) / f"render_{view}.png", _png(r.render())))  # type: ignore[attr-defined]
+    return written
+
+
+def render_animation(
+    robot: Robot, ws: Workspace, out_path: str | Path, *, size: int = 400, frames: int = 48, seed: int = 0
+) -> Path:
+    """An animated GIF of the arm moving through sampled configurations, the tool's trail drawn.
+
+    The arm moves along smooth joint-space paths between seeded configurations inside the
+    limits (kinematics only), seen from the ``iso`` camera over the workspace cloud.
+    """
+    import imageio.v3 as iio
+    import mujoco
+
+    rng = np.random.default_rng(seed)
+    lo, hi = robot.limits.T
+    keys = np.vstack([robot.home, lo + (hi - lo) * (0.15 + 0.7 * rng.random((3, robot.dof))), robot.home])
+    t = np.linspace(0.0, len(keys) - 1, frames)
+    k = np.minimum(t.astype(int), len(keys) - 2)
+    s = t - k
+    s = s * s * (3 - 2 * s)
+    path = keys[k] + (keys[k + 1] - keys[k]) * s[:, None]
+    trail = robot.fk(path)[:, :3, 3]
+    cloud = ws.points[:3000]
+    box = max(0.002, 0.0025 * robot.reach_bound())
+    images = []
+    with renderer(robot, size) as (r, model, data):
+        opt = _scene_option()
+        qadr = [int(model.jnt_qposadr[model.joint(name).id]) for name in robot.joint_names]  # type: ignore[attr-defined]
+        for f, q in enumerate(path):
+            data.qpos[qadr] = q  # type: ignore[attr-defined]
+            mujoco.mj_kinematics(model, data)
+            r.update_scene(data, camera="iso", scene_option=opt)  # type: ignore[attr-defined]
+            _flags_off(r.scene)  # type: ignore[attr-defined]
+            _add_points(r.scene, cloud, box * 0.8)  # type: ignore[attr-defined]
+            scene = r.scene  # type: ignore[attr-defined]
+            for a, b in itertools.pairwise(trail[: f + 1]):
+                if scene.ngeom >= scene.maxgeom:
+                    break
+                g = scene.geoms[scene.ngeom]
+                mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_CAPSULE, np.zeros(3), np.zeros(3), np.eye(3).ravel(),
+                                    np.array([0.9, 0.1, 0.2, 1.0], np.float32))  # fmt: skip
+                mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.006, a, b)
+                scene.ngeom += 1
+            images.append(r.render().copy())  # type: ignore[attr-defined]
+    buf = io.BytesIO()
+    iio.imwrite(buf, np.stack(images), extension=".gif", duration=50, loop=0)
+    return atomic_write_bytes(out_path, buf.getvalue())
