@@ -17,6 +17,7 @@ yet seen (``f₁²/2f₂`` from the voxels hit once and twice) is reported besid
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from collections.abc import Callable
@@ -437,19 +438,24 @@ def sample_workspace(
 
 
 def _remaining(history: list[tuple[int, float]]) -> float | None:
-    """Estimated remaining relative growth from the last three doublings (geometric tail), or None."""
-    if len(history) < 3:
+    """Estimated remaining relative growth (geometric tail), or None before there is evidence.
+
+    Needs four points (three doublings): the growth ratio ``ρ`` is the larger of the last two
+    ratios, so a single lucky doubling does not end the run.
+    """
+    if len(history) < 4:
         return None
-    (_, v0), (_, v1), (_, v2) = history[-3:]
-    d1, d2 = v1 - v0, v2 - v1
-    if v2 <= 0:
+    v = [vol for _, vol in history[-4:]]
+    d = [b - a for a, b in itertools.pairwise(v)]
+    if v[-1] <= 0:
         return None
-    if d2 <= 0:
+    if d[-1] <= 0:
         return 0.0
-    rho = d2 / d1 if d1 > 0 else 1.0
+    ratios = [b / a if a > 0 else 1.0 for a, b in itertools.pairwise(d)]
+    rho = max(ratios)
     if rho >= 0.95:  # growth not (yet) shrinking geometrically: no estimate
         return None
-    return d2 * rho / (1.0 - rho) / v2
+    return d[-1] * rho / (1.0 - rho) / v[-1]
 
 
 def _check_args(
