@@ -11,6 +11,7 @@ import math
 import sys
 import time
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any, NoReturn
 
 import numpy as np
@@ -131,10 +132,7 @@ def _cmd_build(args: argparse.Namespace) -> int:
 def _is_bundled(robot: Robot) -> bool:
     from mjws.spec import models_dir
 
-    return (
-        robot.path is not None
-        and __import__("pathlib").Path(robot.path).resolve().parent.parent == models_dir().resolve()
-    )
+    return robot.path is not None and Path(robot.path).resolve().parent.parent == models_dir().resolve()
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
@@ -234,7 +232,7 @@ def _cmd_study(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``mjws`` argument parser (sub-commands registered by each module's ``add_*``)."""
+    """The ``mjws`` argument parser."""
     parser = _Parser(prog="mjws", description="DH tables to validated MuJoCo models and workspaces.")
     parser.add_argument("--version", action="version", version=f"mjws {__import__('mjws').__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
@@ -276,12 +274,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default="renders", metavar="DIR", help="output folder (renders/)")
     p.set_defaults(func=_cmd_study)
-    for register in _EXTRA_COMMANDS:
-        register(sub)
     return parser
-
-
-_EXTRA_COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = []
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -98,6 +98,18 @@ def link_geometry(robot: Robot, i: int) -> LinkGeometry:
     return LinkGeometry(segs, r, (1.25 * r, 1.1 * r))
 
 
+def _shape(g: mujoco.MjsGeom, kind: str, size: list[float], where: list[float]) -> mujoco.MjsGeom:
+    """Makes ``g`` a capsule (``where`` = fromto) or a z-aligned cylinder (``where`` = centre)."""
+    g.size = size
+    if kind == "capsule":
+        g.type = mujoco.mjtGeom.mjGEOM_CAPSULE
+        g.fromto = where
+    else:
+        g.type = mujoco.mjtGeom.mjGEOM_CYLINDER
+        g.pos = where
+    return g
+
+
 def _solid_inertial(
     geoms: list[tuple[str, list[float], list[float]]], mass: float | None
 ) -> tuple[float, ArrayF, ArrayF]:
@@ -108,14 +120,8 @@ def _solid_inertial(
     """
     spec = mujoco.MjSpec()
     body = spec.worldbody.add_body(name="b")
-    for kind, size, where in geoms:
-        g = body.add_geom(size=size, density=DEFAULT_DENSITY)
-        if kind == "capsule":
-            g.type = mujoco.mjtGeom.mjGEOM_CAPSULE
-            g.fromto = where
-        else:
-            g.type = mujoco.mjtGeom.mjGEOM_CYLINDER
-            g.pos = where
+    for solid in geoms:
+        _shape(body.add_geom(density=DEFAULT_DENSITY), *solid)
     body.add_joint(type=mujoco.mjtJoint.mjJNT_FREE)
     m = spec.compile()
     total = float(m.body_mass[1])
@@ -134,8 +140,13 @@ def _geoms_of(robot: Robot, i: int) -> list[tuple[str, list[float], list[float]]
     return out
 
 
+def _base_radius(robot: Robot) -> float:
+    """Radius of the base column (the mounting plate is 1.2 times wider)."""
+    return 1.3 * _radius(robot, 0)
+
+
 def _base_geoms(robot: Robot) -> list[tuple[str, list[float], list[float]]]:
-    r = 1.3 * _radius(robot, 0)
+    r = _base_radius(robot)
     h = max(0.02, 0.25 * r)
     out: list[tuple[str, list[float], list[float]]] = [("cylinder", [1.2 * r, h / 2, 0.0], [0.0, 0.0, h / 2])]
     top = robot.base[:3, 3]
@@ -252,7 +263,7 @@ def _excluded_pairs(robot: Robot) -> list[tuple[str, str]]:
       than their housings are wide (a spherical wrist, coincident shoulder axes).
     """
     names = ["base"] + [f"link{i + 1}" for i in range(robot.n_joints)]
-    radius = [1.3 * _radius(robot, 0) * 1.2] + [link_geometry(robot, i).housing[0] for i in range(robot.n_joints)]
+    radius = [1.2 * _base_radius(robot)] + [link_geometry(robot, i).housing[0] for i in range(robot.n_joints)]
     length = [float(np.linalg.norm(_body_pose(robot, 0)[:3, 3]))]
     length += [
         sum(float(np.linalg.norm(b - a)) for a, b in link_geometry(robot, i).segments) for i in range(robot.n_joints)
@@ -368,14 +379,7 @@ def _add_solids(
     colour = _VISUAL_RGBA[index % 2]
     for kind, size, where in geoms:
         for cls in ("visual", "collision"):
-            g = body.add_geom(default=spec.find_default(cls))
-            g.size = size
-            if kind == "capsule":
-                g.type = mujoco.mjtGeom.mjGEOM_CAPSULE
-                g.fromto = where
-            else:
-                g.type = mujoco.mjtGeom.mjGEOM_CYLINDER
-                g.pos = where
+            g = _shape(body.add_geom(default=spec.find_default(cls)), kind, size, where)
             if cls == "visual":
                 g.rgba = _HOUSING_RGBA if kind == "cylinder" else colour
 

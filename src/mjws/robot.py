@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Literal
@@ -169,8 +170,6 @@ class Robot:
     mass: float | None = None
 
     def __post_init__(self) -> None:
-        import re
-
         if not isinstance(self.name, str) or not re.fullmatch(r"[A-Za-z0-9_-]+", self.name):
             raise SpecError(f"name must match [A-Za-z0-9_-]+, got {self.name!r}", key="name")
         if self.convention not in ("standard", "modified"):
