@@ -100,6 +100,13 @@ def test_wam_moving_links_weigh_barretts_figure() -> None:
     assert compile_model(mjws.load_robot("wam6"), scene=False).body_mass[2:].sum() == pytest.approx(moving)
 
 
+def test_smokie_estimate_spends_the_papers_total_mass() -> None:
+    model = compile_model(mjws.load_robot("smokie"), scene=False)
+    # 18.4 kg, base included; 1e-5: the base's inertial is written with 6 significant digits.
+    assert model.body_mass.sum() == pytest.approx(18.4, abs=1e-5)
+    assert np.all(model.body_mass[1:] > 0)
+
+
 def gravity_torques(robot: mjws.Robot, q: np.ndarray, g: float = 9.81) -> np.ndarray:
     """Independent gravity torques from the DH chain and Barrett's table.
 

@@ -16,7 +16,7 @@
   </default>
   <worldbody>
     <body name="base" childclass="smokie">
-      <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.403112" diaginertia="0.00129313 0.00066 0.00066" />
+      <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.524325" diaginertia="0.00168196 0.000858459 0.000858459" />
       <geom class="visual" size="0.0800982 0.01" pos="0 0 0.01" type="cylinder" rgba="0.15 0.15 0.17 1" />
       <geom class="collision" size="0.0800982 0.01" pos="0 0 0.01" type="cylinder" />
       <site name="frame0" />

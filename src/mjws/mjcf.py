@@ -157,19 +157,23 @@ def _base_geoms(robot: Robot) -> list[tuple[str, list[float], list[float]]]:
     return out
 
 
-def link_inertials(robot: Robot) -> list[tuple[float, ArrayF, ArrayF]]:
-    """Per row: mass [kg], centre of mass and inertia (3×3 about it) in the body frame.
+Inertial = tuple[float, ArrayF, ArrayF]
+
+
+def link_inertials(robot: Robot) -> tuple[Inertial, list[Inertial]]:
+    """The base's and each row's mass [kg], centre of mass and inertia (3×3 about it), body frame.
 
     Given values (mass, com and inertia in DH frame i) are moved into the body frame
     through ``post_i``. Missing inertia is estimated from the solids about the given
-    com (parallel axis); missing mass is shared out of ``robot.mass`` by volume, or
-    taken at 1000 kg/m³.
+    com (parallel axis); missing mass is shared out of ``robot.mass`` (base included)
+    by volume, or taken at 1000 kg/m³.
     """
     solids = [_solid_inertial(_geoms_of(robot, i), None) for i in range(robot.n_joints)]
-    base_mass = _solid_inertial(_base_geoms(robot), None)[0]
+    base_m, base_c, base_I = _solid_inertial(_base_geoms(robot), None)
     given = sum(d.mass for d in robot.dynamics if d.mass is not None)
-    free_volume = base_mass + sum(s[0] for s, d in zip(solids, robot.dynamics, strict=True) if d.mass is None)
+    free_volume = base_m + sum(s[0] for s, d in zip(solids, robot.dynamics, strict=True) if d.mass is None)
     share = 1.0 if robot.mass is None else max(robot.mass - given, 0.0) / free_volume
+    base = (base_m * share, base_c, base_I * share)
     out = []
     for i, (dyn, (m_s, c_s, I_s)) in enumerate(zip(robot.dynamics, solids, strict=True)):
         if dyn.mass is None:
@@ -186,7 +190,7 @@ def link_inertials(robot: Robot) -> list[tuple[float, ArrayF, ArrayF]]:
             d = com - c_s
             inertia = I_s * (dyn.mass / m_s) + dyn.mass * (np.dot(d, d) * np.eye(3) - np.outer(d, d))
         out.append((dyn.mass, com, inertia))
-    return out
+    return base, out
 
 
 def _fmt(x: float) -> str:
@@ -340,12 +344,11 @@ def _spec_without_actuators(robot: Robot) -> mujoco.MjSpec:
     collision.geom.group = 3
 
     base = spec.worldbody.add_body(name="base", childclass=robot.name)
-    base_m, base_c, base_I = _solid_inertial(_base_geoms(robot), None)
-    _set_inertial(base, base_m, base_c, base_I)
+    base_inertial, inertials = link_inertials(robot)
+    _set_inertial(base, *base_inertial)
     _add_solids(spec, base, _base_geoms(robot), 0)
     base.add_site(name="frame0", pos=robot.base[:3, 3], quat=matrix_to_quat(robot.base[:3, :3]))
 
-    inertials = link_inertials(robot)
     parent = base
     for i, joint in enumerate(robot.joints):
         T = _body_pose(robot, i)
@@ -402,7 +405,7 @@ def _exact_values(robot: Robot) -> dict[tuple[str, str], dict[str, str | None]]:
 
 def _rewrite_inertials(root: ET.Element, robot: Robot) -> None:
     """Writes every link's inertial as pos + mass + fullinertia at full precision."""
-    values = dict(zip((f"link{i + 1}" for i in range(robot.n_joints)), link_inertials(robot), strict=True))
+    values = dict(zip((f"link{i + 1}" for i in range(robot.n_joints)), link_inertials(robot)[1], strict=True))
     for body in root.iter("body"):
         name = body.get("name", "")
         inertial = body.find("inertial")
