@@ -76,6 +76,8 @@ def test_study_writes_every_file(study) -> None:
         gif = iio.imread(folder / "animation.gif", index=None)
         assert gif.ndim == 4 and gif.shape[0] > 10 and np.ptp(gif[0]) > 0 and np.any(gif[0] != gif[-5])
     assert study.report.is_file()
+    assert_image(study.out_dir / "wam6" / "paper_frame.png")  # the paper's A1⋯A5 beside the flange
+    assert not (study.out_dir / "arm3" / "paper_frame.png").exists()
 
 
 def test_metrics_and_crosscheck_json(study) -> None:
@@ -84,6 +86,8 @@ def test_metrics_and_crosscheck_json(study) -> None:
         for key in ("samples", "seed", "max_reach_m", "volume_m3", "voxel_m", "bbox_min_m", "bbox_max_m"):
             assert key in m
         assert m["samples"] == 50_000 and m["seed"] == 0
+        if r.robot.name == "wam6":
+            assert m["paper_frame"]["frame"] == 5 and m["paper_frame"]["max_reach_m"] < m["max_reach_m"] - 0.05
         c = json.loads((study.out_dir / r.robot.name / "crosscheck.json").read_text())
         assert c["passed"] and c["max_pos_err_m"] < 1e-9 and c["max_rot_err"] < 1e-9 and c["samples"] == 2000
 

@@ -143,3 +143,34 @@ def plot_section(robot: Robot, ws: Workspace, out_dir: str | Path, *, size_px: i
         fontsize=10,
     )
     return atomic_write_bytes(Path(out_dir) / "section_xz.png", _figure_png(fig))
+
+
+def plot_frame_comparison(
+    robot: Robot, flange: Workspace, other: Workspace, out_path: str | Path, *, size_px: int = 1400
+) -> Path:
+    """Side by side, X-Z and X-Y: the flange workspace and that of another DH frame (the paper's ``A1⋯A5``)."""
+    inches = size_px / 100
+    fig, axes = plt.subplots(2, 2, figsize=(inches, inches), layout="constrained")
+    centre, half = _limits(robot, flange)
+    arm = skeleton(robot)
+    for col, ws in enumerate((flange, other)):
+        what = "flange (mjws default)" if ws.frame is None else f"DH frame {ws.frame} (the paper's plot)"
+        for row, (i, j) in enumerate(((0, 2), (0, 1))):
+            ax = axes[row, col]
+            ax.scatter(ws.points[:, i], ws.points[:, j], s=0.4, c="tab:blue" if col == 0 else "tab:orange",
+                       alpha=0.35, linewidths=0, rasterized=True)  # fmt: skip
+            ax.plot(arm[:, i], arm[:, j], "-o", color="crimson", lw=2.5, ms=3)
+            ax.set_xlim(centre[i] - half, centre[i] + half)
+            ax.set_ylim(centre[j] - half, centre[j] + half)
+            ax.set_aspect("equal")
+            ax.set_xlabel(f"{_LABEL[i]} (m)")
+            ax.set_ylabel(f"{_LABEL[j]} (m)")
+            ax.grid(True, lw=0.3, alpha=0.5)
+            ax.set_title(
+                f"{what}, {'X-Z' if row == 0 else 'X-Y'}\nreach {ws.max_reach_m:.4f} m, volume {ws.volume_m3:.3f} m³",
+                fontsize=10,
+            )
+    fig.suptitle(
+        f"{robot.name}: the workspace the paper plotted against the flange's ({flange.samples:.3g} samples each)"
+    )
+    return atomic_write_bytes(out_path, _figure_png(fig))

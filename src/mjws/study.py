@@ -82,11 +82,16 @@ ERRATA: dict[str, tuple[str, list[str]]] = {
 }
 
 
+#: Robots whose paper figure shows another DH frame than the flange: the MATLAB code plots A1⋯A5.
+PAPER_FRAME = {"wam6": 5}
+
+
 @dataclass
 class RobotResult:
     robot: Robot
     workspace: Workspace
     check: CrosscheckReport
+    paper_workspace: Workspace | None = None
     files: list[Path] = field(default_factory=list)
     render_problem: str | None = None
     seconds: dict[str, float] = field(default_factory=dict)
@@ -132,7 +137,7 @@ def run_study(
         animation: Also write ``animation.gif``.
         warn: Receives one-line warnings (default: print to stderr).
     """
-    from mjws.plots import plot_section, plot_views
+    from mjws.plots import plot_frame_comparison, plot_section, plot_views
 
     warn = warn or (lambda msg: print(f"mjws: warning: {msg}", file=sys.stderr))
     out = Path(out_dir)
@@ -154,6 +159,10 @@ def run_study(
         bar.update()
         t = time.perf_counter()
         files = [*plot_views(robot, ws, folder), plot_section(robot, ws, folder)]
+        paper_ws = None
+        if robot.name in PAPER_FRAME:
+            paper_ws = sample_workspace(robot, samples, seed=seed, frame=PAPER_FRAME[robot.name])
+            files.append(plot_frame_comparison(robot, ws, paper_ws, folder / "paper_frame.png"))
         times["plots"] = time.perf_counter() - t
         bar.update()
         t = time.perf_counter()
@@ -170,11 +179,15 @@ def run_study(
         times["renders"] = time.perf_counter() - t
         bar.update()
         metrics = {**ws.metrics(), **_claim_fields(robot, ws)}
+        if paper_ws is not None:
+            metrics["paper_frame"] = {
+                k: paper_ws.metrics()[k] for k in ("frame", "samples", "max_reach_m", "volume_m3")
+            }
         files.append(atomic_write_text(folder / "metrics.json", json.dumps(metrics, indent=2) + "\n"))
         files.append(atomic_write_text(folder / "crosscheck.json", json.dumps(check.to_dict(), indent=2) + "\n"))
         bar.update()
         bar.close()
-        results.append(RobotResult(robot, ws, check, files, render_problem, times))
+        results.append(RobotResult(robot, ws, check, paper_ws, files, render_problem, times))
     report = atomic_write_text(out / "report.md", format_report(results, samples=samples, seed=seed))
     return StudyResult(out, results, report)
 
@@ -271,6 +284,16 @@ def _robot_section(r: RobotResult, table: str) -> list[str]:
         out += [
             f"*The volume has not converged with {w.samples:,} samples (it still grows with every doubling); "
             "run without `--samples` for a converged value.*",
+            "",
+        ]
+    if r.paper_workspace is not None:
+        p = r.paper_workspace
+        out += [
+            f"**The paper's plot, reproduced:** its MATLAB code plots `T = A1⋯A{p.frame}`, "
+            f"DH frame {p.frame} (the wrist centre). Sampled the same way: reach {p.max_reach_m:.4f} m, "
+            f"volume {p.volume_m3:.3f} m³ — against {w.max_reach_m:.4f} m and {w.volume_m3:.3f} m³ for the flange.",
+            "",
+            f"![the paper's frame against the flange]({name}/paper_frame.png)",
             "",
         ]
     conv = [["samples", "volume (m³)"]] + [[f"{n:,}", f"{v:.4f}"] for n, v in w.convergence]
