@@ -258,3 +258,22 @@ def test_robot_validates() -> None:
         Robot(name="x", convention="standard", joints=(j,), base=np.diag([2.0, 1, 1, 1]))
     with pytest.raises(mjws.SpecError, match="every joint is locked"):
         Robot(name="x", convention="standard", joints=(j,), locked={0: 0.0})
+
+
+def test_compiled_kernels_are_cached_between_processes(tmp_path) -> None:
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "import numpy as np, mjws\n"
+        "from mjws.kernels import fk_source, robot_kernel\n"
+        "r = mjws.load_robot('wam7'); r.fk(np.zeros(7))\n"
+        "k = robot_kernel(r, 'fk', None, fk_source)\n"
+        "print(sum(k.stats.cache_hits.values()), sum(k.stats.cache_misses.values()))\n"
+    )
+    env = dict(os.environ, MJWS_CACHE_DIR=str(tmp_path))
+    cmd = [sys.executable, "-c", code]
+    runs = [subprocess.run(cmd, env=env, capture_output=True, text=True, check=True) for _ in "ab"]
+    assert runs[0].stdout.split() == ["0", "1"]  # compiled (a miss), then written to the cache
+    assert runs[1].stdout.split() == ["1", "0"]  # loaded, not compiled

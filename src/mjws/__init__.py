@@ -9,6 +9,7 @@ from mjws.errors import CheckError, MjwsError, RenderError, SpecError
 from mjws.mjcf import build_mjcf, build_scene, compile_model, write_model_folder
 from mjws.robot import Joint, LinkDynamics, Robot
 from mjws.spec import list_robots, load_robot, parse_spec
+from mjws.workspace import Workspace, sample_workspace
 
 __version__ = "0.1.0"
 
@@ -21,6 +22,7 @@ __all__ = [
     "RenderError",
     "Robot",
     "SpecError",
+    "Workspace",
     "__version__",
     "build_mjcf",
     "build_scene",
@@ -30,5 +32,6 @@ __all__ = [
     "load_robot",
     "mjcf",
     "parse_spec",
+    "sample_workspace",
     "write_model_folder",
 ]
