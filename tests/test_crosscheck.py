@@ -20,7 +20,8 @@ def test_bundled_models_agree_with_fk(name: str) -> None:
     report = crosscheck(mjws.load_robot(name), samples=5000, stepped_targets=2, hold_s=0.5)
     assert report.passed, report.line()
     assert report.max_pos_err_m < 1e-12 and report.max_rot_err < 1e-12
-    assert report.stepped is not None and report.stepped.steps == 500 and report.stepped.warnings == 0
+    assert report.stepped is not None and report.stepped.steps > 500 and report.stepped.warnings == 0
+    assert report.stepped.tracking_max_joint_err < 0.1  # servos settle on reachable, contact-free targets
 
 
 @pytest.mark.parametrize("seed", range(6))

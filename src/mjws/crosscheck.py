@@ -35,6 +35,7 @@ from mjws.transforms import rotation_angle_between
 
 __all__ = ["TOL_POS_M", "TOL_ROT", "CrosscheckReport", "SteppedReport", "crosscheck"]
 
+_MAX_SPEED = 1.0  # [rad/s or m/s] mean joint speed of the stepped check's moves
 TOL_POS_M = 1e-9
 TOL_ROT = 1e-9
 _CHUNK = 32768
@@ -252,21 +253,36 @@ def crosscheck(
     )
 
 
-def _free_targets(robot: Robot, model: mujoco.MjModel, qadr: list[int], rng: np.random.Generator, n: int) -> ArrayF:
-    """``n`` configurations in the middle 80 % of each range without contacts (floor or self)."""
+def _free_targets(
+    robot: Robot, model: mujoco.MjModel, qadr: list[int], rng: np.random.Generator, n: int, start: ArrayF
+) -> ArrayF:
+    """``n`` targets the servos can reach one after the other from ``start``.
+
+    Each is in the middle 80 % of every range, and the straight joint-space way to it is
+    free of contacts (floor or self, checked at 16 points) and needs no more than 80 % of
+    any actuator's force limit to hold against gravity. Where no such target turns up in
+    200 tries, the last candidate is used anyway (the tracking error then shows it).
+    """
     lo, hi = robot.limits.T
     data = mujoco.MjData(model)
+    limit = np.where(model.actuator_forcelimited > 0, model.actuator_forcerange[:, 1], np.inf)
     out = []
-    for _ in range(200 * n):
-        q = lo + (hi - lo) * (0.1 + 0.8 * rng.random(robot.dof))
+    prev = np.asarray(start, dtype=np.float64)
+
+    def feasible(q: ArrayF) -> bool:
         data.qpos[qadr] = q
+        data.qvel[:] = 0.0
         mujoco.mj_forward(model, data)
-        if data.ncon == 0:
-            out.append(q)
-            if len(out) == n:
+        return data.ncon == 0 and bool(np.all(np.abs(data.qfrc_bias[qadr]) <= 0.8 * limit))
+
+    for _ in range(n):
+        q = prev
+        for _try in range(200):
+            q = lo + (hi - lo) * (0.1 + 0.8 * rng.random(robot.dof))
+            if all(feasible(prev + (q - prev) * s) for s in np.linspace(0.0625, 1.0, 16)):
                 break
-    if len(out) < n:  # a robot that is nearly always in contact: use what there is
-        out += [lo + (hi - lo) * (0.1 + 0.8 * rng.random(robot.dof)) for _ in range(n - len(out))]
+        out.append(q)
+        prev = q
     return np.array(out)
 
 
@@ -280,14 +296,18 @@ def _stepped(
     ntargets: int,
     hold_s: float,
 ) -> SteppedReport:
-    """Drives the servos through ``ntargets`` sampled configurations (smoothstep between them)."""
+    """Drives the servos through ``ntargets`` sampled configurations.
+
+    Each move is a smoothstep at no more than ``_MAX_SPEED`` (1 rad/s or 1 m/s peak joint
+    speed is 1.5× that), followed by ``hold_s`` of holding; the tracking error is taken at
+    the end of the hold.
+    """
     data = mujoco.MjData(model)
     key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "home")
     if key >= 0:
         mujoco.mj_resetDataKeyframe(model, data, key)
-    targets = _free_targets(robot, model, qadr, rng, ntargets)
-    steps_per = max(1, round(hold_s / model.opt.timestep))
-    ramp = max(1, (6 * steps_per) // 10)
+    targets = _free_targets(robot, model, qadr, rng, ntargets, data.qpos[qadr].copy())
+    hold = max(1, round(hold_s / model.opt.timestep))
     act_of = []
     for name in robot.joint_names:
         aid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name.replace("joint", "actuator"))
@@ -298,7 +318,8 @@ def _stepped(
     flange_id = sids[-1]
     prev = data.qpos[qadr].copy()
     for target in targets:
-        for step in range(steps_per):
+        ramp = max(1, round(float(np.abs(target - prev).max()) / _MAX_SPEED / model.opt.timestep))
+        for step in range(ramp + hold):
             s = min(1.0, (step + 1) / ramp)
             blend = prev + (target - prev) * (s * s * (3.0 - 2.0 * s))
             if has_act:

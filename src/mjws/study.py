@@ -304,9 +304,8 @@ def _robot_section(r: RobotResult, table: str) -> list[str]:
         stepped = (
             f" Stepped with gravity for {s.steps} steps through {s.targets} targets: {s.max_pos_err_m:.1e} m, "
             f"{s.max_rot_err:.1e} rad; servo tracking error at the end of each hold up to "
-            f"{s.tracking_max_joint_err:.3g} (joint), {1000 * s.tracking_max_flange_err_m:.3g} mm (flange) — the "
-            "targets are contact-free, but the way to them may be blocked by the floor, the arm itself or the "
-            "servos' force limits; that is physics, not a kinematic disagreement."
+            f"{s.tracking_max_joint_err:.3g} (joint), {1000 * s.tracking_max_flange_err_m:.3g} mm (flange): "
+            "the position servos' error under gravity, not a kinematic disagreement."
         )
     out += [
         f"**Cross-check** (MJCF against the analytic FK, {c.samples:,} configurations × {len(c.sites)} sites): "
