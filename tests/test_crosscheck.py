@@ -21,7 +21,7 @@ def test_bundled_models_agree_with_fk(name: str) -> None:
     assert report.passed, report.line()
     assert report.max_pos_err_m < 1e-12 and report.max_rot_err < 1e-12
     assert report.stepped is not None and report.stepped.steps > 500 and report.stepped.warnings == 0
-    assert report.stepped.tracking_max_joint_err < 0.1  # servos settle on reachable, contact-free targets
+    assert report.stepped.tracking_max_joint_err < 0.05  # servos settle on reachable, contact-free targets
 
 
 @pytest.mark.parametrize("seed", range(6))

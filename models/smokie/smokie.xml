@@ -86,10 +86,10 @@
     <exclude body1="link5" body2="link6" />
   </contact>
   <actuator>
-    <general name="actuator1" class="smokie" joint="joint1" ctrlrange="-3.141592653589793 3.141592653589793" ctrllimited="true" input="pos" biastype="affine" gainprm="12.1654" biasprm="0 -12.1654 -1.93618" />
-    <general name="actuator2" class="smokie" joint="joint2" ctrlrange="-3.141592653589793 3.141592653589793" ctrllimited="true" input="pos" biastype="affine" gainprm="7514.04" biasprm="0 -7514.04 -159.696" />
-    <general name="actuator3" class="smokie" joint="joint3" ctrlrange="-3.141592653589793 3.141592653589793" ctrllimited="true" input="pos" biastype="affine" gainprm="2553.26" biasprm="0 -2553.26 -78.1253" />
-    <general name="actuator4" class="smokie" joint="joint4" ctrlrange="-3.141592653589793 3.141592653589793" ctrllimited="true" input="pos" biastype="affine" gainprm="273.178" biasprm="0 -273.178 -6.77531" />
+    <general name="actuator1" class="smokie" joint="joint1" ctrlrange="-3.141592653589793 3.141592653589793" ctrllimited="true" input="pos" biastype="affine" gainprm="814.2" biasprm="0 -814.2 -129.584" />
+    <general name="actuator2" class="smokie" joint="joint2" ctrlrange="-3.141592653589793 3.141592653589793" ctrllimited="true" input="pos" biastype="affine" gainprm="7514.04" biasprm="0 -7514.04 -400.825" />
+    <general name="actuator3" class="smokie" joint="joint3" ctrlrange="-3.141592653589793 3.141592653589793" ctrllimited="true" input="pos" biastype="affine" gainprm="2553.26" biasprm="0 -2553.26 -99.6852" />
+    <general name="actuator4" class="smokie" joint="joint4" ctrlrange="-3.141592653589793 3.141592653589793" ctrllimited="true" input="pos" biastype="affine" gainprm="273.178" biasprm="0 -273.178 -7.09373" />
     <general name="actuator5" class="smokie" joint="joint5" ctrlrange="-3.141592653589793 3.141592653589793" ctrllimited="true" input="pos" biastype="affine" gainprm="42.9505" biasprm="0 -42.9505 -1.0627" />
     <general name="actuator6" class="smokie" joint="joint6" ctrlrange="-3.141592653589793 3.141592653589793" ctrllimited="true" input="pos" biastype="affine" biasprm="0 -1 -0.0613409" />
   </actuator>

@@ -89,10 +89,10 @@
     <exclude body1="link5" body2="link6" />
   </contact>
   <actuator>
-    <general name="actuator1" class="ur5e" joint="joint1" ctrlrange="-6.283185307179586 6.283185307179586" ctrllimited="true" forcelimited="true" forcerange="-150 150" input="pos" biastype="affine" gainprm="52.3976" biasprm="0 -52.3976 -8.33934" />
-    <general name="actuator2" class="ur5e" joint="joint2" ctrlrange="-6.283185307179586 6.283185307179586" ctrllimited="true" forcelimited="true" forcerange="-150 150" input="pos" biastype="affine" gainprm="6141.36" biasprm="0 -6141.36 -140.512" />
-    <general name="actuator3" class="ur5e" joint="joint3" ctrlrange="-3.141592653589793 3.141592653589793" ctrllimited="true" forcelimited="true" forcerange="-150 150" input="pos" biastype="affine" gainprm="2030.75" biasprm="0 -2030.75 -70.2348" />
-    <general name="actuator4" class="ur5e" joint="joint4" ctrlrange="-6.283185307179586 6.283185307179586" ctrllimited="true" forcelimited="true" forcerange="-28 28" input="pos" biastype="affine" gainprm="190.068" biasprm="0 -190.068 -4.72045" />
+    <general name="actuator1" class="ur5e" joint="joint1" ctrlrange="-6.283185307179586 6.283185307179586" ctrllimited="true" forcelimited="true" forcerange="-150 150" input="pos" biastype="affine" gainprm="725.196" biasprm="0 -725.196 -115.418" />
+    <general name="actuator2" class="ur5e" joint="joint2" ctrlrange="-6.283185307179586 6.283185307179586" ctrllimited="true" forcelimited="true" forcerange="-150 150" input="pos" biastype="affine" gainprm="6141.36" biasprm="0 -6141.36 -325.611" />
+    <general name="actuator3" class="ur5e" joint="joint3" ctrlrange="-3.141592653589793 3.141592653589793" ctrllimited="true" forcelimited="true" forcerange="-150 150" input="pos" biastype="affine" gainprm="2030.75" biasprm="0 -2030.75 -86.0351" />
+    <general name="actuator4" class="ur5e" joint="joint4" ctrlrange="-6.283185307179586 6.283185307179586" ctrllimited="true" forcelimited="true" forcerange="-28 28" input="pos" biastype="affine" gainprm="190.068" biasprm="0 -190.068 -5.23051" />
     <general name="actuator5" class="ur5e" joint="joint5" ctrlrange="-6.283185307179586 6.283185307179586" ctrllimited="true" forcelimited="true" forcerange="-28 28" input="pos" biastype="affine" gainprm="55.7085" biasprm="0 -55.7085 -1.37866" />
     <general name="actuator6" class="ur5e" joint="joint6" ctrlrange="-6.283185307179586 6.283185307179586" ctrllimited="true" forcelimited="true" forcerange="-28 28" input="pos" biastype="affine" biasprm="0 -1 -0.0372797" />
   </actuator>

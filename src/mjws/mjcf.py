@@ -229,9 +229,10 @@ def _servos(robot: Robot, spec: mujoco.MjSpec) -> list[Servo]:
     """Gains for each moving joint: the spec's, or chosen from the model's own mechanics.
 
     From 256 seeded configurations inside the limits: ``kp`` holds the worst gravity
-    torque within 0.01 rad; ``kd`` damps critically at the smallest joint inertia seen;
-    armature keeps each servo's period above 25 time steps (``ω·dt ≤ 0.25``) so that the
-    integrator stays stable. Spec values of kp, kd and effort win.
+    torque within 0.01 rad and gives at least 2 Hz at the largest joint inertia seen;
+    ``kd`` damps critically at that inertia; armature keeps each servo's period above 25
+    time steps at the smallest inertia (``ω·dt ≤ 0.25``) so that the integrator stays
+    stable. Spec values of kp, kd and effort win.
     """
     model = spec.compile()
     data = mujoco.MjData(model)
@@ -240,6 +241,7 @@ def _servos(robot: Robot, spec: mujoco.MjSpec) -> list[Servo]:
     qs = lo + (hi - lo) * rng.random((256, robot.dof))
     tau = np.zeros(robot.dof)
     mdiag = np.full(robot.dof, np.inf)
+    mmax = np.zeros(robot.dof)
     M = np.zeros((model.nv, model.nv))
     for q in qs:
         data.qpos[:] = q
@@ -247,12 +249,13 @@ def _servos(robot: Robot, spec: mujoco.MjSpec) -> list[Servo]:
         tau = np.maximum(tau, np.abs(data.qfrc_bias))
         mujoco.mj_fullM(model, data, M)
         mdiag = np.minimum(mdiag, np.diag(M))
+        mmax = np.maximum(mmax, np.diag(M))
     out = []
     for k, row in enumerate(robot.free):
         dyn = robot.dynamics[row]
-        kp = dyn.kp if dyn.kp is not None else float(max(tau[k] / 0.01, mdiag[k] * (2 * math.pi * 2.0) ** 2, 1.0))
+        kp = dyn.kp if dyn.kp is not None else float(max(tau[k] / 0.01, mmax[k] * (2 * math.pi * 2.0) ** 2, 1.0))
         armature = max(0.0, kp * (TIMESTEP / 0.25) ** 2 - mdiag[k])
-        kd = dyn.kd if dyn.kd is not None else 2.0 * math.sqrt(kp * (mdiag[k] + armature))
+        kd = dyn.kd if dyn.kd is not None else 2.0 * math.sqrt(kp * (mmax[k] + armature))
         out.append(Servo(kp=kp, kd=kd, armature=armature, effort=dyn.effort))
     return out
 
