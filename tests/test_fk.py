@@ -277,3 +277,16 @@ def test_compiled_kernels_are_cached_between_processes(tmp_path) -> None:
     runs = [subprocess.run(cmd, env=env, capture_output=True, text=True, check=True) for _ in "ab"]
     assert runs[0].stdout.split() == ["0", "1"]  # compiled (a miss), then written to the cache
     assert runs[1].stdout.split() == ["1", "0"]  # loaded, not compiled
+
+
+def test_unusable_cache_folder_falls_back_to_a_temporary_one(tmp_path) -> None:
+    import os
+    import subprocess
+    import sys
+
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    env = dict(os.environ, MJWS_CACHE_DIR=str(blocker / "cache"))  # cannot be created: its parent is a file
+    code = "import numpy as np, mjws; print(mjws.load_robot('ur5e').fk(np.zeros(6))[0, 3])"
+    proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert float(proc.stdout) == pytest.approx(-0.8172, abs=1e-12)

@@ -190,7 +190,13 @@ def kernel_module(source: str) -> ModuleType:
         if mod is not None:
             return mod
         folder = cache_dir()
-        folder.mkdir(parents=True, exist_ok=True)
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            probe = folder / ".writable"
+            probe.touch()
+        except OSError:  # a read-only home: compile into a per-user temporary folder instead
+            folder = Path(tempfile.gettempdir()) / f"mjws-cache-{os.getuid() if hasattr(os, 'getuid') else 'user'}"
+            folder.mkdir(parents=True, exist_ok=True)
         path = folder / f"{name}.py"
         if not path.is_file() or path.read_text() != source:
             # Write whole or not at all: numba keys its cache on the file's path and mtime.
