@@ -317,9 +317,10 @@ def workspace_source(robot: Robot, frame: int | None, method: str = "uniform") -
 
     Any sample depends only on its index, so a split over threads changes nothing. Each
     position increments its voxel of ``grid`` (flat ``uint32``); samples ``i < npts`` go to
-    ``pts``; with ``capmax > 0``, samples landing in voxels with ``prev[v] <= 3`` (the
-    sparsely hit ones, counted before this call) are captured, in index order, to
-    ``cap_v``/``cap_q``. ``stats`` receives :data:`WS_STATS` numbers and the best q.
+    ``pts``; with ``capmax > 0``, the first sample of this call to land in each voxel with
+    ``prev[v] <= 3`` (the sparsely hit ones, counted before this call) is captured, in index
+    order, to ``cap_v``/``cap_q`` (``mark[v] == call_id`` records the voxels already captured,
+    so captures never outnumber voxels). ``stats`` receives :data:`WS_STATS` numbers and the best q.
     """
     dof = robot.dof
     B = _WS_BLOCK
@@ -366,7 +367,7 @@ def workspace_source(robot: Robot, frame: int | None, method: str = "uniform") -
         "",
         "@numba.njit(nogil=True, cache=True, fastmath={'contract'}, boundscheck=False)",
         "def ws(key, shifts, seeds, nseeds, sig, start, stop, lo, span, origin, inv_voxel, nx, ny, nz,",
-        "       grid, prev, pts, npts, center, stats, cap_v, cap_q, capmax):",
+        "       grid, prev, pts, npts, center, stats, cap_v, cap_q, capmax, mark, call_id):",
         f"    ps = np.empty({3 * B})",
         f"    qs = np.empty({dof * B})",
         "    best = -1.0",
@@ -404,7 +405,8 @@ def workspace_source(robot: Robot, frame: int | None, method: str = "uniform") -
         "            iz = min(max(int((zz - origin[2]) * inv_voxel), 0), nz - 1)",
         "            v = (ix * ny + iy) * nz + iz",
         "            grid[v] += np.uint32(1)",
-        "            if capmax > 0 and prev[v] <= 3:",
+        "            if capmax > 0 and prev[v] <= 3 and mark[v] != call_id:",
+        "                mark[v] = call_id",
         "                if ncap < capmax:",
         "                    cap_v[ncap] = v",
         f"                    for k in range({dof}):",

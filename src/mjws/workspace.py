@@ -41,7 +41,7 @@ from mjws.robot import Robot
 __all__ = ["MAX_GRID_VOXELS", "Workspace", "draw_configurations", "sample_workspace"]
 
 ArrayF = npt.NDArray[np.float64]
-MAX_GRID_VOXELS = 400_000_000  # per thread, uint32: 1.6 GB
+MAX_GRID_VOXELS = 150_000_000  # per thread, uint32: 0.6 GB (refinement adds as much again for its marks)
 _ROUND0 = 1 << 20
 _CALL = 1 << 22  # samples per kernel call (progress granularity)
 Method = Literal["uniform", "kronecker", "refine"]
@@ -190,8 +190,10 @@ class _Sampler:
         self.mn = np.full(3, np.inf)
         self.mx = np.full(3, -np.inf)
         self.drawn = 0
-        self.seen_v = np.zeros(0, dtype=np.int64)  # first captured configuration of each sparse voxel
-        self.seen_q = np.zeros((0, robot.dof))
+        # Captured (voxel, configuration) pairs, merged to the first per voxel when seeds are needed.
+        self.captures: list[tuple[npt.NDArray[np.int64], ArrayF]] = []
+        self.marks: list[npt.NDArray[np.uint32]] = []
+        self.call_id = 0
 
     def _kernel(self, method: str) -> Callable[..., None]:
         return robot_kernel(self.robot, f"ws_{method}", self.frame, lambda r, f: workspace_source(r, f, method), "ws")
@@ -207,9 +209,13 @@ class _Sampler:
         seed_arr = np.ascontiguousarray(seeds.reshape(-1) if seeds is not None else np.zeros(dof))
         nseeds = max(1, len(seed_arr) // dof)
         prev = self.counts() if capture else self.no_prev
-        capmax = per if capture else 0
+        capmax = min(per, prev.size) if capture else 0
         cap_v = np.zeros((self.threads, max(capmax, 1)), dtype=np.int64)
         cap_q = np.zeros((self.threads, max(capmax, 1) * dof))
+        if capture and not self.marks:
+            self.marks = [np.zeros(prev.size, dtype=np.uint32) for _ in range(self.threads)]
+        self.call_id += 1
+        marks = self.marks or [self.no_prev] * self.threads
         key = self.key_perturb if method == "perturb" else self.key
         nx, ny, nz = self.shape
 
@@ -218,7 +224,7 @@ class _Sampler:
             if b > a:
                 kernel(key, self.shifts, seed_arr, nseeds, self.sig, a, b, self.lo, self.span, self.origin,
                        self.inv, nx, ny, nz, self.grids[t], prev, self.pts, self.npts, self.center, stats[t],
-                       cap_v[t], cap_q[t], capmax)  # fmt: skip
+                       cap_v[t], cap_q[t], capmax, marks[t], np.uint32(self.call_id))  # fmt: skip
 
         def work_range(a: int, b: int) -> None:
             for t in range(a, b):
@@ -241,19 +247,24 @@ class _Sampler:
             counts = [int(stats[t, 8]) for t in range(self.threads)]
             new_v = np.concatenate([cap_v[t, : counts[t]] for t in range(self.threads)])
             new_q = np.concatenate([cap_q[t, : counts[t] * dof].reshape(-1, dof) for t in range(self.threads)])
-            all_v = np.concatenate([self.seen_v, new_v])
-            all_q = np.concatenate([self.seen_q, new_q])
-            _, first = np.unique(all_v, return_index=True)
-            self.seen_v, self.seen_q = all_v[first], all_q[first]
+            self.captures.append((new_v, new_q))
         self.drawn = stop
 
     def sparse_seeds(self) -> ArrayF:
-        """Configurations that hit voxels still hit at most 3 times (the frontier of the sampled set)."""
-        if not len(self.seen_v):
-            return self.seen_q
-        keep = self.counts()[self.seen_v] <= 3
-        self.seen_v, self.seen_q = self.seen_v[keep], self.seen_q[keep]
-        return self.seen_q
+        """Configurations that hit voxels still hit at most 3 times (the frontier of the sampled set).
+
+        The first capture of each voxel (in sample-index order, so independent of the thread
+        split), kept only while its voxel is still sparse.
+        """
+        if not self.captures:
+            return np.zeros((0, self.robot.dof))
+        all_v = np.concatenate([v for v, _ in self.captures])
+        all_q = np.concatenate([q for _, q in self.captures])
+        _, first = np.unique(all_v, return_index=True)
+        seen_v, seen_q = all_v[first], all_q[first]
+        keep = self.counts()[seen_v] <= 3
+        self.captures = [(seen_v[keep], seen_q[keep])]
+        return seen_q[keep]
 
     def counts(self) -> npt.NDArray[np.uint32]:
         total = self.grids[0].copy()
