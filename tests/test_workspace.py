@@ -167,6 +167,12 @@ def test_memory_is_bounded_by_the_grid() -> None:
     assert ws.samples == 100_000_000
     # Positions alone would be 2.4 GB; the run may hold a few grids (one per thread, the sum).
     assert grown_mib < 8 * grid_mib + 64, (grown_mib, grid_mib)
+    # Refinement keeps at most one captured configuration per voxel, whatever the sample count.
+    sample_workspace(robot, 1 << 22, points=0)
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    sample_workspace(robot, 1 << 25, points=0)
+    grown_mib = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) / 1024
+    assert grown_mib < 8 * grid_mib + 64, (grown_mib, grid_mib)
 
 
 def test_convergence_mode_reports_its_history() -> None:
