@@ -55,6 +55,16 @@ def _limits(robot: Robot, ws: Workspace) -> tuple[ArrayF, float]:
     return (lo + hi) / 2, float((hi - lo).max()) / 2 * 1.08
 
 
+def _square_axes(ax: plt.Axes, i: int, j: int, centre: ArrayF, half: float) -> None:
+    """Equal-aspect axes ``i`` (horizontal) and ``j`` (vertical) around ``centre``, in metres, gridded."""
+    ax.set_xlim(centre[i] - half, centre[i] + half)
+    ax.set_ylim(centre[j] - half, centre[j] + half)
+    ax.set_aspect("equal")
+    ax.set_xlabel(f"{_LABEL[i]} (m)")
+    ax.set_ylabel(f"{_LABEL[j]} (m)")
+    ax.grid(True, lw=0.3, alpha=0.5)
+
+
 def _figure_png(fig: plt.Figure) -> bytes:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=100)
@@ -92,12 +102,7 @@ def plot_views(robot: Robot, ws: Workspace, out_dir: str | Path, *, size_px: int
             sc = ax.scatter(pts[order, i], pts[order, j], c=dens[order], s=0.6, cmap="viridis", norm=norm,
                             alpha=0.5, linewidths=0, rasterized=True)  # fmt: skip
             ax.plot(arm[:, i], arm[:, j], "-o", color="crimson", lw=3, ms=4, label="arm at home (DH skeleton)")
-            ax.set_xlim(centre[i] - half, centre[i] + half)
-            ax.set_ylim(centre[j] - half, centre[j] + half)
-            ax.set_aspect("equal")
-            ax.set_xlabel(f"{_LABEL[i]} (m)")
-            ax.set_ylabel(f"{_LABEL[j]} (m)")
-            ax.grid(True, lw=0.3, alpha=0.5)
+            _square_axes(ax, i, j, centre, half)
         ax.legend(loc="upper right", fontsize=9)
         fig.colorbar(sc, ax=ax, shrink=0.6, label="log10 samples in the point's voxel")
         title = {
@@ -160,12 +165,7 @@ def plot_frame_comparison(
             ax.scatter(ws.points[:, i], ws.points[:, j], s=0.4, c="tab:blue" if col == 0 else "tab:orange",
                        alpha=0.35, linewidths=0, rasterized=True)  # fmt: skip
             ax.plot(arm[:, i], arm[:, j], "-o", color="crimson", lw=2.5, ms=3)
-            ax.set_xlim(centre[i] - half, centre[i] + half)
-            ax.set_ylim(centre[j] - half, centre[j] + half)
-            ax.set_aspect("equal")
-            ax.set_xlabel(f"{_LABEL[i]} (m)")
-            ax.set_ylabel(f"{_LABEL[j]} (m)")
-            ax.grid(True, lw=0.3, alpha=0.5)
+            _square_axes(ax, i, j, centre, half)
             ax.set_title(
                 f"{what}, {'X-Z' if row == 0 else 'X-Y'}\nreach {ws.max_reach_m:.4f} m, volume {ws.volume_m3:.3f} m³",
                 fontsize=10,
