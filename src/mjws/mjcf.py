@@ -90,12 +90,23 @@ def _child_origin(robot: Robot, i: int) -> ArrayF:
 
 
 def link_geometry(robot: Robot, i: int) -> LinkGeometry:
-    """The solids of body ``link<i+1>``: a z-step along the joint axis, then the step to the next origin."""
+    """The solids of body ``link<i+1>``: a z-step along the joint axis, then the step to the next origin.
+
+    A prismatic link also gets the rod it slides on: along its axis, back to the parent's joint at
+    every extension in the limits (it protrudes behind the joint when retracted, like a boom).
+    """
     r = _radius(robot, i)
-    knee = np.array([0.0, 0.0, robot.joints[i].post_length]) if robot.joints[i].type == "revolute" else np.zeros(3)
+    joint = robot.joints[i]
+    knee = np.array([0.0, 0.0, joint.post_length])
     points = [np.zeros(3), knee, _child_origin(robot, i)]
-    segs = tuple((a, b) for a, b in itertools.pairwise(points) if float(np.linalg.norm(b - a)) > 1e-6)
-    return LinkGeometry(segs, r, (1.25 * r, 1.1 * r))
+    segs = [(a, b) for a, b in itertools.pairwise(points) if float(np.linalg.norm(b - a)) > 1e-6]
+    if joint.type == "prismatic":
+        # The parent's joint point sits at z = -q in this (moving) body.
+        lo, hi = (robot.locked[i],) * 2 if i in robot.locked else joint.limits
+        z0, z1 = min(-hi, 0.0), max(-lo, 0.0)
+        if z1 - z0 > 1e-6:
+            segs.insert(0, (np.array([0.0, 0.0, z0]), np.array([0.0, 0.0, z1])))
+    return LinkGeometry(tuple(segs), r, (1.25 * r, 1.1 * r))
 
 
 def _shape(g: mujoco.MjsGeom, kind: str, size: list[float], where: list[float]) -> mujoco.MjsGeom:
