@@ -274,7 +274,9 @@ class _Sampler:
 
 
 def draw_configurations(robot: Robot, seed: int, start: int, stop: int, method: Method = "uniform") -> ArrayF:
-    """The joint values of samples ``start:stop`` exactly as the kernel draws them (pure Python)."""
+    """The joint values of samples ``start:stop`` of the uniform or kronecker stream, exactly as the
+    kernel draws them (pure Python: the definition the tests hold the kernel to). ``"refine"`` draws
+    its pilot from the uniform stream; its later samples depend on the grid and are not regenerated."""
     from mjws.kernels import kronecker_alphas, uniforms_reference
 
     lo, hi = robot.limits.T
