@@ -174,6 +174,7 @@ class _Sampler:
         self.lo = np.ascontiguousarray(lo)
         self.span = np.ascontiguousarray(hi - lo)
         self.origin, self.shape = _grid_geometry(robot, voxel)
+        self.voxel = voxel
         self.inv = 1.0 / voxel
         # Refinement steps: ~2.5 voxels at full reach (revolute, rad) or 2.5 voxels (prismatic, m).
         kinds = [robot.joints[i].type for i in robot.free]
@@ -249,6 +250,29 @@ class _Sampler:
             new_q = np.concatenate([cap_q[t, : counts[t] * dof].reshape(-1, dof) for t in range(self.threads)])
             self.captures.append((new_v, new_q))
         self.drawn = stop
+
+    def run(
+        self,
+        n: int,
+        method: str = "uniform",
+        *,
+        capture: bool = False,
+        seeds: ArrayF | None = None,
+        progress: Callable[[int], None] | None = None,
+    ) -> None:
+        """Draws ``n`` samples in kernel calls of at most ``_CALL`` (a quarter when capturing)."""
+        step_max = _CALL // 4 if capture else _CALL
+        left = n
+        while left > 0:
+            step = min(step_max, left)
+            self.draw(step, method, capture=capture, seeds=seeds)
+            left -= step
+            if progress is not None:
+                progress(self.drawn)
+
+    def volume(self) -> float:
+        """Occupied-voxel volume [m³] of everything drawn so far."""
+        return float(np.count_nonzero(self.counts())) * self.voxel**3
 
     def sparse_seeds(self) -> ArrayF:
         """Configurations that hit voxels still hit at most 3 times (the frontier of the sampled set).
@@ -356,30 +380,25 @@ def sample_workspace(
     Returns:
         The :class:`Workspace`.
     """
-    _check_args(robot, samples, voxel, frame, tol, max_samples, points)
+    _check_args(robot, samples, voxel, frame, tol, max_samples, points, method)
     t0 = time.perf_counter()
     target = samples
     npts = min(points, samples) if samples is not None else points
-    if method not in ("uniform", "kronecker", "refine"):
-        raise ValueError(f"method must be 'uniform', 'kronecker' or 'refine', got {method!r}")
     sampler = _Sampler(robot, frame, seed, voxel, npts)
     history: list[tuple[int, float]] = []
     converged = False
     est: float | None = None
     base = "uniform" if method == "refine" else method
 
+    def report(drawn: int) -> None:
+        if progress is not None:
+            progress(drawn, target)
+
     def run(n: int, kind: str, *, capture: bool = False, seeds: ArrayF | None = None) -> None:
-        step_max = _CALL // 4 if capture else _CALL
-        left = n
-        while left > 0:
-            step = min(step_max, left)
-            sampler.draw(step, kind, capture=capture, seeds=seeds)
-            left -= step
-            if progress is not None:
-                progress(sampler.drawn, target)
+        sampler.run(n, kind, capture=capture, seeds=seeds, progress=report)
 
     def record() -> None:
-        history.append((sampler.drawn, float(np.count_nonzero(sampler.counts())) * voxel**3))
+        history.append((sampler.drawn, sampler.volume()))
 
     def round_(n: int) -> None:
         """One doubling: iid draws, or for "refine" steps around the sparsely hit voxels' samples."""
@@ -410,15 +429,14 @@ def sample_workspace(
                 converged = True
                 break
     counts = sampler.counts()
-    volume = float(np.count_nonzero(counts)) * voxel**3
+    volume = history[-1][1]  # recorded after the last draw
     r2, _ = sampler.best
     best_q = sampler.best_q
     baseline = None
     if samples is not None and method != "uniform" and samples <= 100_000_000:
         plain = _Sampler(robot, frame, seed, voxel, 0)
-        for c in range(0, samples, _CALL):
-            plain.draw(min(_CALL, samples - c))
-        baseline = float(np.count_nonzero(plain.counts())) * voxel**3
+        plain.run(samples)
+        baseline = plain.volume()
     collision_info = None
     if collisions:
         from mjws.collisions import collision_free
@@ -472,8 +490,17 @@ def _remaining(history: list[tuple[int, float]]) -> float | None:
 
 
 def _check_args(
-    robot: Robot, samples: int | None, voxel: float, frame: int | None, tol: float, max_samples: int, points: int
+    robot: Robot,
+    samples: int | None,
+    voxel: float,
+    frame: int | None,
+    tol: float,
+    max_samples: int,
+    points: int,
+    method: str,
 ) -> None:
+    if method not in ("uniform", "kronecker", "refine"):
+        raise ValueError(f"method must be 'uniform', 'kronecker' or 'refine', got {method!r}")
     if samples is not None and (isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1):
         raise ValueError(f"samples must be a positive integer or None (until converged), got {samples!r}")
     if not (isinstance(voxel, (int, float)) and math.isfinite(voxel) and voxel > 0):
