@@ -3,6 +3,7 @@ determinism, files and bad input."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -11,7 +12,7 @@ import pytest
 import mjws
 from mjws import Joint, Robot
 from mjws.dexterity import DexterityMap
-from mjws.dexterity_sampling import dexterity_map
+from mjws.dexterity_sampling import COND_EVERY, dexterity_map
 from mjws.orientation_bins import orientation_bins
 from mjws.streams import draw_configurations
 
@@ -88,12 +89,12 @@ def test_the_map_holds_its_own_samples() -> None:
     robot = mjws.load_robot("ur5e")
     m = dexterity_map(robot, 20_000, seed=3)
     T = robot.fk(draw_configurations(robot, 3, 0, 20_000))
-    assert m.reached(T).all()
+    assert m.reached(T, margin=0.0).all()
     # Control: the same positions turned by 90° about their approach axis are mostly not held.
     Rz = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
     turned = T.copy()
     turned[:, :3, :3] = T[:, :3, :3] @ Rz
-    assert m.reached(turned).mean() < 0.5
+    assert m.reached(turned, margin=0.0).mean() < 0.5
 
 
 def test_same_map_at_any_thread_count(monkeypatch) -> None:
@@ -172,35 +173,53 @@ def test_dexterity_and_reach_commands(tmp_path, capsys) -> None:
 
 
 @pytest.mark.slow
-def test_the_map_against_ik_on_random_poses() -> None:
+@pytest.mark.parametrize("name", ["ur5e", "smokie", "wam7"])
+def test_the_map_against_ik_on_random_poses(name: str) -> None:
     """RM4D's protocol: poses uniform in the reach cylinder about joint 1's axis, uniform orientations;
-    IK success (1 mm / 1°) is the truth. Measured at the defaults (5 cm, 200 × 12 cells): accuracy
-    0.975, TPR 0.998, FPR 0.031 for the UR5e on 3000 poses; bounds here leave room for 800 poses."""
+    IK success (1 mm / 1°) is the truth. The query margin (0.75 voxel) was chosen on seed-0 poses; this
+    is a fresh set (seed 2). The issue's goals: accuracy >= 0.97, false-positive rate <= 0.02."""
     from mjws.transforms import quat_to_matrix
 
-    robot = mjws.load_robot("ur5e")
+    robot = mjws.load_robot(name)
     m = dexterity_map(robot)
-    rng = np.random.default_rng(0)
-    n, R = 800, robot.reach_bound()
+    assert m.converged
+    rng = np.random.default_rng(2)
+    n, R = 1500, robot.reach_bound()
+    centre = np.asarray(m.axis[:3])
     rho, ph, z = R * np.sqrt(rng.random(n)), rng.uniform(-np.pi, np.pi, n), rng.uniform(-R, R, n)
     T = np.tile(np.eye(4), (n, 1, 1))
-    T[:, 0, 3], T[:, 1, 3], T[:, 2, 3] = rho * np.cos(ph), rho * np.sin(ph), z
+    T[:, 0, 3], T[:, 1, 3], T[:, 2, 3] = centre[0] + rho * np.cos(ph), centre[1] + rho * np.sin(ph), centre[2] + z
     quats = rng.normal(size=(n, 4))
     T[:, :3, :3] = [quat_to_matrix(q / np.linalg.norm(q)) for q in quats]
     truth = mjws.solve_ik(robot, T).success
     pred = m.reached(T)
     assert truth.mean() > 0.1  # a meaningful share of reachable poses
-    assert (pred == truth).mean() >= 0.95
-    assert (pred & truth).sum() / truth.sum() >= 0.97  # true-positive rate
-    assert (pred & ~truth).sum() / (~truth).sum() <= 0.06  # false-positive rate (goal 0.02: not yet)
+    assert (pred == truth).mean() >= 0.97
+    assert (pred & truth).sum() / truth.sum() >= 0.95  # true-positive rate
+    assert (pred & ~truth).sum() / (~truth).sum() <= 0.02  # false-positive rate
+    # Control: the pose's own cell alone (margin 0) credits boundary poses, and more false positives show.
+    loose = m.reached(T, margin=0.0)
+    assert (loose & ~truth).sum() > (pred & ~truth).sum()
 
 
-@pytest.mark.parametrize("name", ["ur5e", "wam7", "smokie"])
+def _with_joint1_range(robot: Robot, lo: float, hi: float, name: str) -> Robot:
+    j = robot.joints[robot.free[0]]
+    joints = list(robot.joints)
+    joints[robot.free[0]] = dataclasses.replace(j, limits=(lo, hi), continuous=False)
+    return dataclasses.replace(robot, name=name, joints=tuple(joints))
+
+
+@pytest.mark.parametrize("name", ["ur5e", "smokie", "gen3", "wam7-full"])
 def test_manipulability_per_cell_equals_numpy_over_the_same_samples(name: str) -> None:
     """Yoshikawa's sqrt(det(J̃ J̃ᵀ)) with J̃ = [J_v / L; J_ω] from Robot.jacobian (itself checked against
-    MuJoCo), per cell: the kernel's maximum and mean equal numpy's over exactly its samples."""
-    robot = mjws.load_robot(name)
-    n = 5000
+    MuJoCo), per cell: the kernel's maximum and mean equal numpy's over exactly its samples; the inverse
+    condition number σmin/σmax (numpy's SVD, a second algorithm to the kernel's Jacobi) over the samples
+    whose index is a multiple of COND_EVERY. (wam7-full: the WAM with joint 1 turning fully, a 7-joint
+    solid of revolution; the partial-turn fold is tested against the rings below.)"""
+    robot = mjws.load_robot(name.removesuffix("-full"))
+    if name.endswith("-full"):
+        robot = _with_joint1_range(robot, -math.pi, math.pi, name)
+    n = 300 * COND_EVERY
     m = dexterity_map(robot, n, seed=7)
     q = draw_configurations(robot, 7, 0, n)
     J = robot.jacobian(q)
@@ -208,17 +227,58 @@ def test_manipulability_per_cell_equals_numpy_over_the_same_samples(name: str) -
     G = J @ np.swapaxes(J, 1, 2) if robot.dof >= 6 else np.swapaxes(J, 1, 2) @ J
     w = np.sqrt(np.maximum(np.linalg.det(G), 0.0))
     cells, _, _ = m._cells(robot.fk(q))
-    wmax = np.zeros(int(np.prod(m.cell_shape)))
-    np.maximum.at(wmax, cells, w)
-    wsum = np.zeros_like(wmax)
-    np.add.at(wsum, cells, w)
-    hits = np.bincount(cells, minlength=len(wmax))
+    size = int(np.prod(m.cell_shape))
+
+    def per_cell(values, where):
+        top, total = np.zeros(size), np.zeros(size)
+        np.maximum.at(top, cells[where], values[where])
+        np.add.at(total, cells[where], values[where])
+        count = np.bincount(cells[where], minlength=size)
+        return top, np.where(count > 0, total / np.maximum(count, 1), 0.0)
+
+    wmax, wmean = per_cell(w, np.ones(n, dtype=bool))
     # 1e-9 on values up to ~0.05: near a singularity det(G) ~ 1e-13 is ill-conditioned, and the kernel's
     # Cholesky and numpy's LU round differently there (measured: 3e-12 at w = 7.7e-7).
     np.testing.assert_allclose(m.manip_max.reshape(-1), wmax, rtol=0, atol=1e-9)
-    mean = np.where(hits > 0, wsum / np.maximum(hits, 1), 0.0)
-    np.testing.assert_allclose(m.manip_mean.reshape(-1), mean, rtol=0, atol=1e-9)  # 2^-32 fixed point
+    np.testing.assert_allclose(m.manip_mean.reshape(-1), wmean, rtol=0, atol=1e-9)  # 2^-32 fixed point
     assert wmax.max() > 0
+    sv = np.linalg.svd(J, compute_uv=False)
+    kappa = sv[:, min(6, robot.dof) - 1] / sv[:, 0]
+    kmax, kmean = per_cell(kappa, np.arange(n) % COND_EVERY == 0)
+    # 1e-9: σmin/σmax from the Gram matrix's eigenvalues loses half the digits only where σmin ~ 1e-8,
+    # which random samples do not reach; the 2^-32 fixed-point mean is exact to 1e-9.
+    np.testing.assert_allclose(m.cond_max.reshape(-1), kmax, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(m.cond_mean.reshape(-1), kmean, rtol=0, atol=1e-9)
+    assert 0 < kmax.max() < 1
+
+
+def test_sector_fold_with_an_almost_full_turn_equals_the_rings() -> None:
+    """Joint 1 a hair short of a full turn: the partial-turn map (azimuth sectors folded into voxels over
+    the window of joint 1's range) must give every voxel exactly the cells, hits and manipulability of
+    the ring through its centre in the full-turn map of the same samples."""
+    robot = mjws.load_robot("ur5e")
+    near = _with_joint1_range(robot, -math.pi, math.pi * (1 - 1e-9), "ur5e-near")
+    full = _with_joint1_range(robot, -math.pi, math.pi, "ur5e-full")
+    a, b = dexterity_map(near, 400_000, seed=5), dexterity_map(full, 400_000, seed=5)
+    assert (a.symmetry, b.symmetry) == ("sector", "revolution")
+    # The stream draws joint 1 in its range, and the ranges differ by 1e-9 rad: positions move by < 1e-8 m.
+    ix = np.stack(np.meshgrid(*[np.arange(k) for k in a.shape], indexing="ij"), axis=-1).reshape(-1, 3)
+    centres = np.asarray(a.grid_origin_m) + (ix + 0.5) * a.voxel_m
+    T = np.tile(np.eye(4), (len(centres), 1, 1))
+    T[:, :3, 3] = centres
+    ring, _, _ = b._cells(T)
+    inside = ring >= 0
+    held = a.hits.reshape(-1) > 0
+    assert held.sum() > 1000 and not held[~inside].any()
+    same = (a.bits[inside] == b.bits[ring[inside]]).all(axis=1)
+    assert same.mean() > 0.999  # a sample within 1e-8 m of a ring edge may land in the next ring
+    np.testing.assert_array_equal(a.hits.reshape(-1)[inside][same], b.hits.reshape(-1)[ring[inside]][same])
+    # Manipulability does not depend on joint 1; the draws of joint 1 differ by < 1e-8 rad, which moves
+    # its rounding (measured 7e-15).
+    np.testing.assert_allclose(
+        a.manip_max.reshape(-1)[inside][same], b.manip_max.reshape(-1)[ring[inside]][same], rtol=0, atol=1e-12
+    )
+    assert a.index().max() > 0.5
 
 
 def test_cross_section_pictures(tmp_path) -> None:

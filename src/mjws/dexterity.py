@@ -39,6 +39,7 @@ if TYPE_CHECKING:
 __all__ = ["MAX_MAP_BYTES", "DexterityMap"]
 
 MAX_MAP_BYTES = 2 << 30  # all threads' bitsets together
+_OPTIONAL = ("manip_max", "manip_mean", "cond_max", "cond_mean")  # per-cell arrays a map may hold
 
 
 @dataclass(frozen=True, eq=False)
@@ -62,13 +63,19 @@ class DexterityMap:
         seconds: Wall time.
         spec: The robot's spec text, or ``""`` for a robot built in memory.
         symmetry: ``"revolution"`` (joint 1 turns fully about a fixed axis: the cells are (ρ, ζ) rings
-            of ``shape[1:]``, orientations relative to the azimuth) or ``"none"`` (voxels of ``shape``).
-        axis: For ``"revolution"``: joint 1's axis point, direction and two normals (12 numbers).
+            of ``shape[1:]``, orientations relative to the azimuth), ``"sector"`` (a partial turn: voxels of
+            ``shape`` folded from azimuth sectors, :mod:`mjws.dexterity_cells`; orientations relative to
+            the azimuth) or ``"none"`` (voxels of ``shape``, orientations in the mounting frame).
+        axis: For the symmetric maps: joint 1's axis point, direction and two normals (12 numbers).
         manip_max, manip_mean: Per cell, the largest and the mean Yoshikawa manipulability
             ``sqrt(det(J̃ J̃ᵀ))`` of the samples (``J̃ᵀ J̃`` below six joints) with ``J̃ = [J_v / L; J_ω]``:
             linear rows divided by the characteristic length ``L`` (``length_m``, the reach bound) so
             both halves are per radian and dimensionless.
         length_m: ``L`` [m].
+        frame: The DH frame mapped (None: the tool).
+        cond_max, cond_mean: Per cell, the largest and the mean inverse condition number ``σmin/σmax`` of
+            ``J̃`` (1: isotropic, 0: singular), over the samples whose stream index is a multiple of
+            :data:`mjws.dexterity_sampling.COND_EVERY` (an eigen-solve per sample would cost ~20× the rest).
     """
 
     robot: str
@@ -91,6 +98,9 @@ class DexterityMap:
     manip_max: ArrayF | None = None
     manip_mean: ArrayF | None = None
     length_m: float = 1.0
+    cond_max: ArrayF | None = None
+    cond_mean: ArrayF | None = None
+    frame: int | None = None
 
     @property
     def partition(self) -> OrientationBins:
@@ -134,10 +144,11 @@ class DexterityMap:
         return {t: float(vol[idx >= t].sum()) for t in thresholds}
 
     def _cells(self, Ts: ArrayF) -> tuple[npt.NDArray[np.int64], ArrayF, ArrayF]:
-        """Each pose's cell (-1 outside) and its tool z and x axes in the map's orientation frame."""
+        """Each pose's cell (-1 outside) and its tool z and x axes in the map's orientation frame (for the
+        symmetric maps: turned back by the pose's azimuth about joint 1's axis, in its axis frame)."""
         p, z, x = Ts[:, :3, 3], Ts[:, :3, 2], Ts[:, :3, 0]
         origin = np.asarray(self.grid_origin_m)
-        if self.symmetry == "revolution":
+        if self.symmetry in ("revolution", "sector"):
             ax = np.asarray(self.axis)
             c, a, e1, e2 = ax[:3], ax[3:6], ax[6:9], ax[9:12]
             d = p - c
@@ -150,8 +161,9 @@ class DexterityMap:
                 t0, t1, t2 = t @ e1, t @ e2, t @ a
                 return np.stack([cp * t0 + sp * t1, -sp * t0 + cp * t1, t2], axis=1)
 
-            rel = np.stack([np.floor(rho / self.voxel_m), np.floor((d @ a - origin[2]) / self.voxel_m)], axis=1)
             z, x = turn(z), turn(x)
+        if self.symmetry == "revolution":
+            rel = np.stack([np.floor(rho / self.voxel_m), np.floor((d @ a - origin[2]) / self.voxel_m)], axis=1)
         else:
             rel = np.floor((p - origin) / self.voxel_m)
         shape = np.asarray(self.cell_shape)
@@ -166,12 +178,30 @@ class DexterityMap:
         idx = self.index().reshape(-1)
         return np.where(v >= 0, idx[np.maximum(v, 0)], 0.0)
 
-    def reached(self, T: npt.ArrayLike) -> npt.NDArray[np.bool_]:
-        """Whether the map holds each pose's (cell, direction, roll)."""
-        v, z, x = self._cells(np.asarray(T, dtype=np.float64).reshape(-1, 4, 4))
-        c = self.partition.cells_of(z, x)
-        words = self.bits[np.maximum(v, 0), c >> 6]
-        return (v >= 0) & (((words >> (c & 63).astype(np.uint64)) & np.uint64(1)) == 1)
+    def reached(self, T: npt.ArrayLike, margin: float = 0.75) -> npt.NDArray[np.bool_]:
+        """Whether the map holds each pose's (cell, direction, roll).
+
+        With ``margin`` > 0 (in voxels, default 0.75) a pose counts as reached only when the cells of the
+        pose moved by ``margin`` voxels along ±x, ±y and ±z all hold its orientation too: a pose near the
+        boundary of the reached set is not credited with its cell's best sample. Against IK on random
+        poses (README) this halves the false positives for a small loss of true ones; ``margin=0`` asks
+        the pose's own cell alone.
+        """
+        Ts = np.asarray(T, dtype=np.float64).reshape(-1, 4, 4)
+        shifts = [np.zeros(3)]
+        if margin > 0:
+            shifts += list(np.vstack([np.eye(3), -np.eye(3)]) * (margin * self.voxel_m))
+        out = np.ones(len(Ts), dtype=bool)
+        c = None
+        for d in shifts:
+            moved = Ts.copy()
+            moved[:, :3, 3] += d
+            v, z, x = self._cells(moved)
+            if c is None:  # the orientation cell of the pose itself (its azimuth, for the symmetric maps)
+                c = self.partition.cells_of(z, x)
+            words = self.bits[np.maximum(v, 0), c >> 6]
+            out &= (v >= 0) & (((words >> (c & 63).astype(np.uint64)) & np.uint64(1)) == 1)
+        return out
 
     def metrics(self) -> dict[str, Any]:
         """The JSON summary."""
@@ -190,9 +220,11 @@ class DexterityMap:
             "index_mean": float(reached.mean()) if len(reached) else 0.0,
             "manipulability_max": float(self.manip_max.max()) if self.manip_max is not None else None,
             "manipulability_length_m": self.length_m,
+            "inverse_condition_max": float(self.cond_max.max()) if self.cond_max is not None else None,
             "converged": self.converged,
             "est_remaining_rel": self.growth_rel,
             "symmetry": self.symmetry,
+            "frame": self.frame,
             "seconds": self.seconds,
             "samples_per_s": self.samples / self.seconds if self.seconds > 0 else math.inf,
         }
@@ -202,11 +234,8 @@ class DexterityMap:
         meta = {**self.metrics(), "grid_origin_m": list(self.grid_origin_m), "shape": list(self.shape),
                 "asked": self.asked, "spec": self.spec, "mjws": __version__, "axis": list(self.axis)}  # fmt: skip
         with atomic_open(path, "wb") as fh:
-            empty = np.zeros(0)
-            wmax = self.manip_max if self.manip_max is not None else empty
-            wmean = self.manip_mean if self.manip_mean is not None else empty
-            np.savez_compressed(fh, bits=self.bits, hits=self.hits, manip_max=wmax, manip_mean=wmean,
-                                meta=np.asarray(json.dumps(meta)))  # fmt: skip
+            extra = {k: v for k in _OPTIONAL if (v := getattr(self, k)) is not None}
+            np.savez_compressed(fh, bits=self.bits, hits=self.hits, meta=np.asarray(json.dumps(meta)), **extra)
 
     @classmethod
     def load(cls, path: str | Path) -> DexterityMap:
@@ -214,10 +243,11 @@ class DexterityMap:
         try:
             with np.load(path, allow_pickle=False) as z:
                 bits, hits, meta = z["bits"], z["hits"], json.loads(str(z["meta"]))
-                wmax, wmean = z["manip_max"], z["manip_mean"]
+                extra = {k: z[k] for k in _OPTIONAL if k in z.files}
         except (OSError, ValueError, KeyError) as exc:
             raise ArgumentError(f"{path}: not a dexterity map written by mjws ({exc})") from None
         return cls(meta["robot"], meta["voxel_m"], tuple(meta["grid_origin_m"]), tuple(meta["shape"]),
                    meta["directions"], meta["rolls"], meta["asked"], bits, hits, meta["samples"], meta["seed"],
                    meta["converged"], meta["est_remaining_rel"], meta["seconds"], meta["spec"], meta["symmetry"],
-                   tuple(meta["axis"]), wmax, wmean, meta["manipulability_length_m"])  # fmt: skip
+                   tuple(meta["axis"]), length_m=meta["manipulability_length_m"], frame=meta.get("frame"),
+                   **extra)  # fmt: skip

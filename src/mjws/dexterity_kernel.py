@@ -1,17 +1,20 @@
 """The fused dexterity-map kernel: draw → chain → tool pose → (cell, direction, roll) bit.
 
 The orientation cells are :mod:`mjws.orientation_bins`'s, computed here in generated code; where
-joint 1 turns fully (``sym``) the pose is first turned back by its azimuth about joint 1's axis and
-the cell is its (ρ, ζ) ring.
+joint 1 turns about a fixed axis the pose is first turned back by its azimuth about that axis and the
+cell is its (ρ, ζ) ring (``layout="rings"``, a full turn), or that ring's sector of the azimuth the point
+has with joint 1 at zero (``"sectors"``, a partial turn).
 """
 
 from __future__ import annotations
 
+import re
 from typing import TYPE_CHECKING
 
 from mjws import streams
 from mjws.codegen import ChainCode, chain_code
 from mjws.kernels import header, indent, jacobian_lines
+from mjws.vecmath import ATAN_CONSTANTS, atan2_lines
 
 if TYPE_CHECKING:
     from mjws.robot import Robot
@@ -22,6 +25,9 @@ __all__ = ["dexterity_source"]
 # Canonical coordinates about joint 1's axis (point, direction a, normals e1, e2 in ``axis``): the cell
 # (ρ, ζ) on the ``ny × nz`` lattice (ζ from ``origin[2]``), and the tool's z and x axes turned by -φ
 # about a, written in (e1, e2, a) components.
+_B = 512
+_SCALAR = re.compile(r"\b(lo|span|origin|axis)\[(\d+)\]")
+
 _CANONICAL = [
     "ex = dd_p0 - axis[0]",
     "ey = dd_p1 - axis[1]",
@@ -30,12 +36,8 @@ _CANONICAL = [
     "u = ex * axis[6] + ey * axis[7] + ez * axis[8]",
     "w = ex * axis[9] + ey * axis[10] + ez * axis[11]",
     "rho = math.sqrt(u * u + w * w)",
-    "if rho > 1e-12:",
-    "    cp = u / rho",
-    "    sp = w / rho",
-    "else:",
-    "    cp = 1.0",
-    "    sp = 0.0",
+    "cp = u / rho if rho > 1e-12 else 1.0",
+    "sp = w / rho if rho > 1e-12 else 0.0",
     "ir = min(int(rho * inv_voxel), ny - 1)",
     "iz = min(max(int((zeta - origin[2]) * inv_voxel), 0), nz - 1)",
     "v = ir * nz + iz",
@@ -54,105 +56,233 @@ _CANONICAL = [
 ]
 
 
-def _manipulability(robot: Robot, code: ChainCode) -> list[str]:
-    """Lines setting ``mw``, Yoshikawa's ``sqrt(det(J̃ J̃ᵀ))`` (``det(J̃ᵀ J̃)`` below 6 joints) of the scaled
-    Jacobian ``J̃ = [J_v / L; J_ω]``, ``L = inv_len⁻¹`` the characteristic length: dimensionless. The
-    determinant is a Cholesky factorisation of the symmetric matrix in ``gm`` (``n × n``) in scratch ``jj``."""
+_VOXEL = [
+    "ix = min(max(int((dd_p0 - origin[0]) * inv_voxel), 0), nx - 1)",
+    "iy = min(max(int((dd_p1 - origin[1]) * inv_voxel), 0), ny - 1)",
+    "iz = min(max(int((dd_p2 - origin[2]) * inv_voxel), 0), nz - 1)",
+    "v = (ix * ny + iy) * nz + iz",
+]
+
+# The tool z axis's polar angle and azimuth, and the roll of its x axis about it (see
+# :mod:`mjws.orientation_bins`), with the vectorisable atan2: straight-line code for the first loop.
+_ANGLES = [
+    *atan2_lines("math.sqrt(max((1.0 - dd_z2) * (1.0 + dd_z2), 0.0))", "dd_z2", "th"),
+    *atan2_lines("dd_z1", "dd_z0", "ph"),
+    "ph -= TWO_PI * math.floor(ph / TWO_PI)",
+    "rn = math.sqrt(dd_z0 * dd_z0 + dd_z1 * dd_z1)",
+    "rx = -dd_z1 / rn if rn > 1e-9 else 1.0",
+    "ry = dd_z0 / rn if rn > 1e-9 else 0.0",
+    # roll = atan2((ref × x)·z, ref·x), ref = (rx, ry, 0)
+    "cx = ry * dd_x2",
+    "cy = -rx * dd_x2",
+    "cz = rx * dd_x1 - ry * dd_x0",
+    *atan2_lines("cx * dd_z0 + cy * dd_z1 + cz * dd_z2", "rx * dd_x0 + ry * dd_x1", "ro"),
+    "ro -= TWO_PI * math.floor(ro / TWO_PI)",
+]
+
+# The (direction cell, roll bin) from those angles, and its bit: the second loop (gathers, scatter).
+_BINNING = [
+    "b = min(int(th * (M / math.pi)), M - 1)",
+    "n = counts[b]",
+    "s = min(int(ph * n / TWO_PI), n - 1)",
+    "r = min(int(ro * R / TWO_PI), R - 1)",
+    "c = (offsets[b] + s) * R + r",
+    "w = v * nw + (c >> 6)",
+    "bits[w] |= np.uint64(1) << np.uint64(c & 63)",
+]
+
+
+def _gram(robot: Robot, jac: list[str]) -> tuple[int, list[list[str]]]:
+    """The Gram matrix of the scaled Jacobian (entries ``jac``, ``(6, dof)`` row-major) as expressions:
+    ``J̃ J̃ᵀ`` (6 × 6) from six joints on, ``J̃ᵀ J̃`` (dof × dof) below, so it is never rank-deficient by shape."""
     dof = robot.dof
-    out = jacobian_lines(robot, code, [f"dd_p{r}" for r in range(3)], lambda i: f"jj[{i}]", "inv_len")
-    n, inner, rows = (6, dof, True) if dof >= 6 else (dof, 6, False)
-    out += [
-        f"for a_ in range({n}):",
-        f"    for b_ in range({n}):",
-        "        acc = 0.0",
-        f"        for k_ in range({inner}):",
-        (f"            acc += jj[a_ * {dof} + k_] * jj[b_ * {dof} + k_]" if rows
-         else f"            acc += jj[k_ * {dof} + a_] * jj[k_ * {dof} + b_]"),
-        f"        gm[a_ * {n} + b_] = acc",
-        "det = 1.0",
-        f"for a_ in range({n}):",
-        "    for b_ in range(a_ + 1):",
-        f"        acc = gm[a_ * {n} + b_]",
-        "        for k_ in range(b_):",
-        f"            acc -= gm[a_ * {n} + k_] * gm[b_ * {n} + k_]",
-        "        if a_ == b_:",
-        "            if acc <= 0.0:",
-        "                det = 0.0",
-        "                acc = 1.0",
-        "            det *= acc",
-        f"            gm[a_ * {n} + a_] = math.sqrt(acc)",
-        "        else:",
-        f"            gm[a_ * {n} + b_] = acc / gm[b_ * {n} + b_]",
-        "mw = math.sqrt(det)",
-    ]  # fmt: skip
+    n = 6 if dof >= 6 else dof
+
+    def entry(a: int, b: int) -> str:
+        if dof >= 6:
+            return " + ".join(f"{jac[a * dof + k]} * {jac[b * dof + k]}" for k in range(dof))
+        return " + ".join(f"{jac[k * dof + a]} * {jac[k * dof + b]}" for k in range(6))
+
+    return n, [[entry(a, b) for b in range(a + 1)] for a in range(n)]
+
+
+def _manipulability(robot: Robot, code: ChainCode) -> list[str]:
+    """Straight-line source setting ``mw``, Yoshikawa's ``sqrt(det(J̃ J̃ᵀ))`` (``det(J̃ᵀ J̃)`` below 6 joints)
+    of the scaled Jacobian ``J̃ = [J_v / L; J_ω]``, ``L = inv_len⁻¹`` the characteristic length
+    (dimensionless): an unrolled Cholesky factorisation, no branches and no arrays, so the block loop
+    vectorises. A pivot below 1e-30 (the Gram matrix's entries are O(1)) counts as zero in the
+    determinant and is floored in the factor, which keeps every later entry finite."""
+    jac = [f"jj_{i}" for i in range(6 * robot.dof)]
+    out = jacobian_lines(robot, code, [f"dd_p{r}" for r in range(3)], lambda i: jac[i], "inv_len")
+    n, g = _gram(robot, jac)
+    out.append("det = 1.0")
+    for a in range(n):
+        for b in range(a + 1):
+            acc = g[a][b] + "".join(f" - ch_{a}_{k} * ch_{b}_{k}" for k in range(b))
+            if a == b:
+                out += [f"acc = {acc}", "det *= max(acc, 0.0)", f"ch_{a}_{a} = math.sqrt(max(acc, 1e-30))"]
+            else:
+                out.append(f"ch_{a}_{b} = ({acc}) / ch_{b}_{b}")
+    out.append("mw = math.sqrt(det)")
     return out
 
 
-def dexterity_source(robot: Robot, frame: int | None) -> str:
+def _inverse_condition(robot: Robot, code: ChainCode) -> list[str]:
+    """Source setting ``kc``, the inverse condition number ``σmin/σmax`` of ``J̃``: its Gram matrix into the
+    scratch ``gm`` and the eigenvalues by :func:`_eig_ratio` (cyclic Jacobi)."""
+    jac = [f"jj_{i}" for i in range(6 * robot.dof)]
+    out = jacobian_lines(robot, code, [f"dd_p{r}" for r in range(3)], lambda i: jac[i], "inv_len")
+    n, g = _gram(robot, jac)
+    for a in range(n):
+        for b in range(a + 1):
+            out.append(f"gm[{a * n + b}] = gm[{b * n + a}] = {g[a][b]}")
+    out.append(f"kc = _eig_ratio(gm, {n})")
+    return out
+
+
+# Cyclic Jacobi on a symmetric n × n matrix (n ≤ 6): rotations until the off-diagonal part is below
+# 1e-15 of the diagonal's; returns sqrt(λmin / λmax), the inverse condition number of the factor.
+_EIG_RATIO = """
+@numba.njit(nogil=True, cache=True, boundscheck=False)
+def _eig_ratio(a, n):
+    for sweep in range(50):
+        off = 0.0
+        diag = 0.0
+        for p in range(n):
+            diag += a[p * n + p] * a[p * n + p]
+            for q in range(p + 1, n):
+                off += a[p * n + q] * a[p * n + q]
+        if off <= 1e-30 * diag:
+            break
+        for p in range(n - 1):
+            for q in range(p + 1, n):
+                apq = a[p * n + q]
+                if apq == 0.0:
+                    continue
+                theta = (a[q * n + q] - a[p * n + p]) / (2.0 * apq)
+                t = 1.0 / (abs(theta) + math.sqrt(theta * theta + 1.0))
+                if theta < 0.0:
+                    t = -t
+                c = 1.0 / math.sqrt(t * t + 1.0)
+                s = t * c
+                for k in range(n):
+                    akp = a[k * n + p]
+                    akq = a[k * n + q]
+                    a[k * n + p] = c * akp - s * akq
+                    a[k * n + q] = s * akp + c * akq
+                for k in range(n):
+                    apk = a[p * n + k]
+                    aqk = a[q * n + k]
+                    a[p * n + k] = c * apk - s * aqk
+                    a[q * n + k] = s * apk + c * aqk
+    lmin = a[0]
+    lmax = a[0]
+    for p in range(1, n):
+        lmin = min(lmin, a[p * n + p])
+        lmax = max(lmax, a[p * n + p])
+    if lmax <= 0.0:
+        return 0.0
+    return math.sqrt(max(lmin, 0.0) / lmax)
+"""
+
+
+def dexterity_source(robot: Robot, frame: int | None, layout: str = "voxels") -> str:
     """Source of ``dx(key, start, stop, lo, span, origin, inv_voxel, nx, ny, nz, nw, M, counts, offsets,
-    R, bits, hits, sym, axis, inv_len, wmax, wsum)``: samples ``start:stop`` of the uniform stream, each
-    setting the bit of its (cell, direction cell, roll bin) in ``bits`` (``nw`` ``uint64`` words per cell),
-    counting it in ``hits`` and keeping its manipulability's maximum (``wmax``) and fixed-point sum (``wsum``)."""
+    R, bits, hits, axis, inv_len, wmax, wsum, kevery, kmax, ksum, kcnt)``: samples ``start:stop`` of the
+    uniform stream, each setting the bit of its (cell, direction cell, roll bin) in ``bits`` (``nw``
+    ``uint64`` words per cell), counting it in ``hits`` and keeping its manipulability's maximum (``wmax``)
+    and fixed-point sum (``wsum``); every sample whose index is a multiple of ``kevery`` also adds its
+    inverse condition number to ``kmax``, ``ksum`` (fixed point) and ``kcnt``.
+
+    Two loops per block of ``_B`` samples, as in the workspace kernel: the first (draw, chain, pose,
+    Jacobian, Gram matrix, unrolled Cholesky) is straight-line code over structure-of-arrays scratch that
+    LLVM vectorises; the second bins and scatters one sample at a time."""
     dof = robot.dof
+    B = _B
     code = chain_code(robot, frame, [f"x{k}" for k in range(dof)])
     e = code.entries
-    body: list[str] = []
+    pose = [e[r][3].expr() for r in range(3)] + [e[r][2].expr() for r in range(3)] + [e[r][0].expr() for r in range(3)]
     unit = streams.unit_source("z")
+    first: list[str] = []
     for k in range(dof):
-        body += [*streams.mix_source(f"i * {dof} + {k + 1}"), f"x{k} = lo[{k}] + span[{k}] * {unit}"]
-    body += code.lines
-    body += [f"dd_p{r} = {e[r][3].expr()}" for r in range(3)]
-    body += [f"dd_z{r} = {e[r][2].expr()}" for r in range(3)]
-    body += [f"dd_x{r} = {e[r][0].expr()}" for r in range(3)]
-    body += _manipulability(robot, code)
-    body += [
-        "if sym:",  # a solid of revolution: the cell (ρ, ζ), the orientation turned back by the azimuth
-        *indent(_CANONICAL, 4),
-        "else:",
-        "    ix = min(max(int((dd_p0 - origin[0]) * inv_voxel), 0), nx - 1)",
-        "    iy = min(max(int((dd_p1 - origin[1]) * inv_voxel), 0), ny - 1)",
-        "    iz = min(max(int((dd_p2 - origin[2]) * inv_voxel), 0), nz - 1)",
-        "    v = (ix * ny + iy) * nz + iz",
-        "th = math.acos(min(max(dd_z2, -1.0), 1.0))",
-        "b = min(int(th * (M / math.pi)), M - 1)",
-        "ph = math.atan2(dd_z1, dd_z0)",
-        "ph -= TWO_PI * math.floor(ph / TWO_PI)",
-        "n = counts[b]",
-        "s = min(int(ph * n / TWO_PI), n - 1)",
-        "rx = -dd_z1",
-        "ry = dd_z0",
-        "rn = math.sqrt(rx * rx + ry * ry)",
-        "if rn > 1e-9:",
-        "    rx /= rn",
-        "    ry /= rn",
-        "else:",
-        "    rx = 1.0",
-        "    ry = 0.0",
-        # roll = atan2((ref × x)·z, ref·x), ref = (rx, ry, 0)
-        "cx = ry * dd_x2",
-        "cy = -rx * dd_x2",
-        "cz = rx * dd_x1 - ry * dd_x0",
-        "ro = math.atan2(cx * dd_z0 + cy * dd_z1 + cz * dd_z2, rx * dd_x0 + ry * dd_x1)",
-        "ro -= TWO_PI * math.floor(ro / TWO_PI)",
-        "r = min(int(ro * R / TWO_PI), R - 1)",
-        "c = (offsets[b] + s) * R + r",
-        "w = v * nw + (c >> 6)",
-        "bits[w] |= np.uint64(1) << np.uint64(c & 63)",
+        first += [*streams.mix_source(f"i * {dof} + {k + 1}"), f"x{k} = lo[{k}] + span[{k}] * {unit}"]
+        first.append(f"qs[{(5 + k) * B} + j] = x{k}")
+    first += code.lines
+    first += [f"dd_p{r} = {pose[r]}" for r in range(3)]
+    first += [f"dd_z{r} = {pose[3 + r]}" for r in range(3)]
+    first += [f"dd_x{r} = {pose[6 + r]}" for r in range(3)]
+    first += _manipulability(robot, code)
+    # ``layout`` "rings" (joint 1 turns fully): the cell (ρ, ζ), the orientation turned back by the
+    # azimuth; "sectors" (a partial turn): also the bin of the azimuth the point has with joint 1 at 0,
+    # ψ = φ − s·q₁, of ``nx`` bins round the circle. Chosen here, not by a branch in the loop, so each
+    # variant's first loop is straight-line.
+    if layout == "voxels":
+        first += _VOXEL
+    else:
+        first += _CANONICAL
+    if layout == "sectors":
+        s1 = float(robot.joints[robot.free[0]].direction)
+        first += [
+            *atan2_lines("w", "u", "az"),
+            f"az -= {s1!r} * x0",
+            "az -= TWO_PI * math.floor(az / TWO_PI)",
+            "v += min(int(az * (nx / TWO_PI)), nx - 1) * (ny * nz)",
+        ]
+    first += [
+        *_ANGLES,
+        "vs[j] = v",
+        "ps[j] = th",
+        f"ps[{B} + j] = ph",
+        f"ps[{2 * B} + j] = ro",
+        f"ps[{3 * B} + j] = mw",
+    ]
+    second = [
+        "v = vs[j]",
+        "th = ps[j]",
+        f"ph = ps[{B} + j]",
+        f"ro = ps[{2 * B} + j]",
+        f"mw = ps[{3 * B} + j]",
+        *_BINNING,
         "hits[v] += np.uint32(1)",
         "wmax[v] = max(wmax[v], mw)",
         "wsum[v] += np.int64(mw * 4294967296.0)",  # fixed point (2^-32): integer sums do not depend on the split
+        "if (i0 + j) % kevery == 0:",
+        *indent([f"x{k} = qs[{(5 + k) * B} + j]" for k in range(dof)], 4),
+        *indent(code.lines, 4),
+        *indent([f"dd_p{r} = {pose[r]}" for r in range(3)], 4),
+        *indent(_inverse_condition(robot, code), 4),
+        "    kmax[v] = max(kmax[v], kc)",
+        "    ksum[v] += np.int64(kc * 4294967296.0)",
+        "    kcnt[v] += np.uint32(1)",
     ]
+    # The first loop writes one scratch array and reads only scalars (the arrays' entries loaded once,
+    # below), so LLVM needs no alias checks to vectorise it; ``v`` rides in it as a float (exact).
+    first = [_SCALAR.sub(r"\1_\2", line) for line in first]
+    first = [line.replace("qs[", "ps[") for line in first]
+    first = [line.replace("vs[j] = v", f"ps[{4 * B} + j] = v") for line in first]
+    second = [line.replace("v = vs[j]", f"v = int(ps[{4 * B} + j])").replace("qs[", "ps[") for line in second]
+    preload = [f"{name}_{i} = {name}[{i}]" for name, count in (("lo", dof), ("span", dof), ("origin", 3), ("axis", 12))
+               for i in range(count)]  # fmt: skip
     lines = [
         *header(),
         *streams.KERNEL_CONSTANTS,
+        *[f"{k} = {v!r}" for k, v in ATAN_CONSTANTS.items()],
         "TWO_PI = 2.0 * math.pi",
-        "",
-        "@numba.njit(nogil=True, cache=True, fastmath={'contract'}, boundscheck=False)",
+        _EIG_RATIO,
+        # error_model="numpy": a float division is not checked for zero (a branch per division that would
+        # keep the first loop scalar); every divisor here is nonzero by construction or guarded by a select.
+        "@numba.njit(nogil=True, cache=True, fastmath={'contract'}, boundscheck=False, error_model='numpy')",
         "def dx(key, start, stop, lo, span, origin, inv_voxel, nx, ny, nz, nw, M, counts, offsets, R, bits, hits,",
-        "       sym, axis, inv_len, wmax, wsum):",
-        f"    jj = np.empty({6 * max(robot.dof, 1)})",
+        "       axis, inv_len, wmax, wsum, kevery, kmax, ksum, kcnt):",
+        f"    ps = np.empty({(5 + dof) * B})",
+        *indent(preload, 4),
         "    gm = np.empty(36)",
-        "    for i in range(start, stop):",
-        *indent(body, 8),
+        f"    for i0 in range(start, stop, {B}):",
+        f"        m = min({B}, stop - i0)",
+        "        for j in range(m):",
+        "            i = i0 + j",
+        *indent(first, 12),
+        "        for j in range(m):",
+        *indent(second, 12),
     ]
     return "\n".join(lines) + "\n"

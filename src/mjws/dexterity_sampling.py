@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -16,6 +18,8 @@ import numpy.typing as npt
 from mjws import streams
 from mjws.continuum import plan
 from mjws.dexterity import MAX_MAP_BYTES, DexterityMap
+from mjws.dexterity_cells import Cells as _Cells
+from mjws.dexterity_cells import sectors_to_voxels
 from mjws.dexterity_kernel import dexterity_source
 from mjws.errors import ArgumentError
 from mjws.grid import grid_geometry
@@ -25,9 +29,12 @@ from mjws.orientation_bins import orientation_bins
 if TYPE_CHECKING:
     from mjws.robot import Robot
 
-__all__ = ["dexterity_map"]
+__all__ = ["COND_EVERY", "dexterity_map"]
 
 _CALL = 1 << 22
+#: The inverse condition number (an eigen-solve, ~20× a sample's other work) is taken from the samples
+#: whose stream index is a multiple of this: deterministic, so the same at any thread split.
+COND_EVERY = 256
 
 
 def dexterity_map(
@@ -38,10 +45,12 @@ def dexterity_map(
     directions: int = 200,
     rolls: int = 12,
     seed: int = 0,
+    frame: int | None = None,
     tol: float = 0.01,
     max_samples: int = 1 << 30,
+    progress: Callable[[int, int | None], None] | None = None,
 ) -> DexterityMap:
-    """Samples ``robot``'s dexterity map (see the module doc).
+    """Samples ``robot``'s dexterity map (see :mod:`mjws.dexterity`).
 
     Args:
         robot: The robot.
@@ -51,8 +60,11 @@ def dexterity_map(
         directions: Approach-direction cells asked for (default 200).
         rolls: Roll bins (default 12, 30°).
         seed: Seed of the uniform stream.
+        frame: The DH frame whose pose is mapped (default: the tool).
         tol: Relative growth of the reached cells that ends the doubling.
         max_samples: Upper bound for ``samples=None``.
+        progress: Called as ``progress(drawn, target)`` after each kernel call (``target`` None while
+            the stopping rule decides).
     """
     for name, value, low in (("directions", directions, 1), ("rolls", rolls, 1)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
@@ -61,13 +73,15 @@ def dexterity_map(
         raise ArgumentError(f"samples must be a positive integer or None, got {samples!r}")
     if not (isinstance(voxel, (int, float)) and not isinstance(voxel, bool) and math.isfinite(voxel) and voxel > 0):
         raise ArgumentError(f"voxel must be a positive length in metres, got {voxel!r}")
+    robot.check_frame(frame)
     t0 = time.perf_counter()
     geo = grid_geometry(robot, voxel)
-    sweep = plan(robot, None, geo)
-    sym = sweep.method == "revolution"
-    if sym:  # (ρ, ζ) rings about joint 1's axis instead of voxels
+    sweep = plan(robot, frame, geo)
+    layout = {"revolution": "rings", "sweep-revolute": "sectors"}.get(sweep.method, "voxels")
+    if layout != "voxels":  # (ρ, ζ) rings about joint 1's axis (and, for a partial turn, azimuth sectors)
         nrho = math.ceil((robot.reach_bound() + float(np.linalg.norm(robot.base[:3, 3] - sweep.axis[:3]))) / voxel) + 1
-        shape = (1, nrho, 2 * nrho)
+        nsec = max(8, math.ceil(math.pi * nrho)) if layout == "sectors" else 1  # arcs of ≤ 2 voxels at the rim
+        shape = (nsec, nrho, 2 * nrho)
         origin = np.array([0.0, 0.0, -nrho * voxel])
     else:
         shape, origin = geo.shape, geo.origin
@@ -75,24 +89,23 @@ def dexterity_map(
     part = orientation_bins(int(directions), int(rolls))
     nw = (part.cells + 63) // 64
     threads = num_threads()
-    need = threads * size * nw * 8
+    out_cells = geo.shape[0] * geo.shape[1] * geo.shape[2] if layout == "sectors" else 0
+    need = (threads * size + out_cells) * (nw * 8 + 44)  # bits, and hits/manipulability/condition per cell
     if need > MAX_MAP_BYTES:
         raise ArgumentError(
             f"a {voxel} m map of {part.cells} orientation cells needs {need / 2**30:.1f} GiB "
-            f"({threads} threads × {size} cells × {nw * 8} B); more than {MAX_MAP_BYTES / 2**30:.0f} GiB: "
+            f"({threads} threads × {size} cells × {nw * 8 + 44} B); more than {MAX_MAP_BYTES / 2**30:.0f} GiB: "
             "use a larger voxel, fewer directions or rolls, or fewer threads (MJWS_NUM_THREADS)"
         )
-    kernel = robot_kernel(robot, "dx", None, dexterity_source)
-    bits = [np.zeros(size * nw, dtype=np.uint64) for _ in range(threads)]
-    hits = [np.zeros(size, dtype=np.uint32) for _ in range(threads)]
-    wmax = [np.zeros(size) for _ in range(threads)]
-    wsum = [np.zeros(size, dtype=np.int64) for _ in range(threads)]
+    kernel = robot_kernel(robot, f"dx-{layout}", frame, partial(dexterity_source, layout=layout), attr="dx")
+    acc = [_Cells(size, nw) for _ in range(threads)]
     inv_len = 1.0 / robot.reach_bound()
     key = np.uint64(streams.splitmix_key(seed))
     lo, hi = robot.limits.T
     args = (np.ascontiguousarray(lo), np.ascontiguousarray(hi - lo), origin, 1.0 / voxel, *shape, nw,
             part.bands, part.counts, part.offsets, part.rolls)  # fmt: skip
     drawn = 0
+    target = samples
 
     def draw(n: int) -> None:
         nonlocal drawn
@@ -105,34 +118,37 @@ def dexterity_map(
                 for t in range(a, b):
                     s0, s1 = spans[t]
                     if s1 > s0:
-                        kernel(key, s0, s1, *args, bits[t], hits[t], sym, sweep.axis, inv_len, wmax[t], wsum[t])
+                        c = acc[t]
+                        kernel(key, s0, s1, *args, c.bits, c.hits, sweep.axis, inv_len, c.wmax, c.wsum,
+                               COND_EVERY, c.kmax, c.ksum, c.kcnt)  # fmt: skip
 
             run_chunks(work, threads, align=1, min_chunk=1)
             drawn += step
             n -= step
+            if progress is not None:
+                progress(drawn, target)
 
     growth, converged = None, False
     if samples is not None:
         draw(int(samples))
     else:
         draw(1 << 22)
-        before = _merged(bits)
+        before = _reached_bits(acc, shape[0] if layout == "sectors" else 1)
         while drawn < max_samples:
             draw(drawn)
-            after = _merged(bits)
+            after = _reached_bits(acc, shape[0] if layout == "sectors" else 1)
             growth = (after - before) / max(after, 1)
             before = after
             if growth < tol:
                 converged = True
                 break
-    total_bits = bits[0].copy()
-    total_hits = hits[0].copy()
-    total_wmax, total_wsum = wmax[0].copy(), wsum[0].copy()
-    for b, h, wm, ws in zip(bits[1:], hits[1:], wmax[1:], wsum[1:], strict=True):
-        total_bits |= b
-        total_hits += h
-        np.maximum(total_wmax, wm, out=total_wmax)
-        total_wsum += ws
+    total = acc[0]
+    for c in acc[1:]:
+        total.merge(c)
+    if layout == "sectors":
+        j1 = robot.joints[robot.free[0]]
+        total = sectors_to_voxels(total, shape, voxel, geo, sweep.axis, j1.limits, j1.direction)
+        shape, origin = geo.shape, geo.origin
     return DexterityMap(
         robot=robot.name,
         voxel_m=float(voxel),
@@ -141,25 +157,37 @@ def dexterity_map(
         directions=part.directions,
         rolls=part.rolls,
         asked=int(directions),
-        bits=total_bits.reshape(size, nw),
-        hits=total_hits.reshape(shape),
+        bits=total.bits.reshape(-1, nw),
+        hits=total.hits.reshape(shape),
         samples=drawn,
         seed=seed,
         converged=converged,
         growth_rel=growth,
         seconds=time.perf_counter() - t0,
-        spec=Path(robot.path).read_text(encoding="utf-8") if robot.path else "",
-        symmetry="revolution" if sym else "none",
-        axis=tuple(float(v) for v in sweep.axis) if sym else (),
-        manip_max=total_wmax.reshape(shape),
-        manip_mean=np.where(total_hits > 0, total_wsum * 2.0**-32 / np.maximum(total_hits, 1), 0.0).reshape(shape),
+        spec=Path(robot.path).read_text(encoding="utf-8") if robot.path and Path(robot.path).suffix == ".toml" else "",
+        symmetry={"rings": "revolution", "sectors": "sector", "voxels": "none"}[layout],
+        axis=tuple(float(v) for v in sweep.axis) if layout != "voxels" else (),
+        manip_max=total.wmax.reshape(shape),
+        manip_mean=_mean(total.wsum, total.hits).reshape(shape),
         length_m=robot.reach_bound(),
+        cond_max=total.kmax.reshape(shape),
+        cond_mean=_mean(total.ksum, total.kcnt).reshape(shape),
+        frame=frame,
     )
 
 
-def _merged(bits: list[npt.NDArray[np.uint64]]) -> int:
-    """Reached cells of the threads' bitsets together."""
-    total = bits[0].copy()
-    for b in bits[1:]:
-        total |= b
+def _mean(fixed: npt.NDArray[np.int64], count: npt.NDArray[np.uint32]) -> npt.NDArray[np.float64]:
+    """Per cell, the mean of values summed in 2^-32 fixed point (0 where nothing was counted)."""
+    return np.where(count > 0, fixed * 2.0**-32 / np.maximum(count, 1), 0.0)
+
+
+def _reached_bits(acc: list[_Cells], sectors: int) -> int:
+    """Reached cells of the threads' bitsets together; for ``sectors > 1``, of their union over the
+    sectors (each ring's orientations at any azimuth: what the folded map is made of, at a fraction of
+    the folding's cost)."""
+    total = acc[0].bits.copy()
+    for c in acc[1:]:
+        total |= c.bits
+    if sectors > 1:
+        total = np.bitwise_or.reduce(total.reshape(sectors, -1), axis=0)
     return int(np.bitwise_count(total).sum())

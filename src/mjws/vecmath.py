@@ -1,0 +1,50 @@
+"""Branch-free ``atan2`` as generated source lines, so the loops that bin orientations vectorise.
+
+numba calls libm's ``atan2`` one lane at a time, and three of them per sample were most of the
+dexterity kernel's time. This is Cephes's ``atan`` (Moshier: a rational approximation on
+``[0, 0.66]``, relative error ~1e-16, with the reduction ``atan t = π/4 + atan((t − 1)/(t + 1))`` above
+it) written with selects instead of branches, plus the octant folding of ``atan2``. Its results are
+within a few ulp of numpy's ``arctan2`` (``tests/test_transforms.py``), so a bin computed from it
+differs from numpy's only for an angle within ~1e-15 rad of a bin edge.
+"""
+
+from __future__ import annotations
+
+__all__ = ["ATAN_CONSTANTS", "atan2_lines"]
+
+ATAN_CONSTANTS = {
+    "AT_P0": -8.750608600031904122785e-01,
+    "AT_P1": -1.615753718733365076637e01,
+    "AT_P2": -7.500855792314704667340e01,
+    "AT_P3": -1.228866684490136173410e02,
+    "AT_P4": -6.485021904942025371773e01,
+    "AT_Q0": 2.485846490142306297962e01,
+    "AT_Q1": 1.650270098316988542046e02,
+    "AT_Q2": 4.328810604912902668951e02,
+    "AT_Q3": 4.853903996359136964868e02,
+    "AT_Q4": 1.945506571482613964425e02,
+    "AT_MOREBITS": 6.123233995736765886130e-17,  # π/2 − float(π/2)
+    "AT_PI": 3.141592653589793,
+    "AT_PIO2": 1.5707963267948966,
+    "AT_PIO4": 0.7853981633974483,
+}
+
+
+def atan2_lines(y: str, x: str, out: str) -> list[str]:
+    """Lines setting ``out`` to ``atan2(y, x)`` in ``[-π, π]`` (0 for ``(0, 0)``); names ending ``_a`` are scratch."""
+    return [
+        f"ax_a = abs({x})",
+        f"ay_a = abs({y})",
+        "hi_a = max(ax_a, ay_a)",
+        "t_a = min(ax_a, ay_a) / (hi_a if hi_a > 0.0 else 1.0)",  # in [0, 1]
+        "big_a = t_a > 0.66",
+        "t_a = (t_a - 1.0) / (t_a + 1.0) if big_a else t_a",
+        "z_a = t_a * t_a",
+        "p_a = (((AT_P0 * z_a + AT_P1) * z_a + AT_P2) * z_a + AT_P3) * z_a + AT_P4",
+        "q_a = ((((z_a + AT_Q0) * z_a + AT_Q1) * z_a + AT_Q2) * z_a + AT_Q3) * z_a + AT_Q4",
+        "r_a = t_a + t_a * z_a * p_a / q_a",
+        "r_a = (AT_PIO4 + (r_a + 0.5 * AT_MOREBITS)) if big_a else r_a",
+        "r_a = ((AT_PIO2 - r_a) + AT_MOREBITS) if ay_a > ax_a else r_a",
+        f"r_a = (AT_PI - r_a) if {x} < 0.0 else r_a",
+        f"{out} = -r_a if {y} < 0.0 else r_a",
+    ]
