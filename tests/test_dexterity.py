@@ -209,8 +209,9 @@ def _with_joint1_range(robot: Robot, lo: float, hi: float, name: str) -> Robot:
     return dataclasses.replace(robot, name=name, joints=tuple(joints))
 
 
-@pytest.mark.parametrize("name", ["ur5e", "smokie", "gen3", "wam7-full"])
-def test_manipulability_per_cell_equals_numpy_over_the_same_samples(name: str) -> None:
+@pytest.mark.parametrize(("name", "frame"), [("ur5e", None), ("smokie", None), ("gen3", None), ("wam7-full", None),
+                                            ("smokie", 5), ("ur5e", 3)])  # fmt: skip
+def test_manipulability_per_cell_equals_numpy_over_the_same_samples(name: str, frame: int | None) -> None:
     """Yoshikawa's sqrt(det(J̃ J̃ᵀ)) with J̃ = [J_v / L; J_ω] from Robot.jacobian (itself checked against
     MuJoCo), per cell: the kernel's maximum and mean equal numpy's over exactly its samples; the inverse
     condition number σmin/σmax (numpy's SVD, a second algorithm to the kernel's Jacobi) over the samples
@@ -220,13 +221,14 @@ def test_manipulability_per_cell_equals_numpy_over_the_same_samples(name: str) -
     if name.endswith("-full"):
         robot = _with_joint1_range(robot, -math.pi, math.pi, name)
     n = 300 * COND_EVERY
-    m = dexterity_map(robot, n, seed=7)
+    m = dexterity_map(robot, n, seed=7, frame=frame)
     q = draw_configurations(robot, 7, 0, n)
-    J = robot.jacobian(q)
+    J = robot.jacobian(q, frame=frame)
+    J = J[:, :, np.abs(J).max(axis=(0, 1)) > 0]  # the joints that move the frame (a DH frame: those before it)
     J[:, :3] /= m.length_m
-    G = J @ np.swapaxes(J, 1, 2) if robot.dof >= 6 else np.swapaxes(J, 1, 2) @ J
+    G = J @ np.swapaxes(J, 1, 2) if J.shape[2] >= 6 else np.swapaxes(J, 1, 2) @ J
     w = np.sqrt(np.maximum(np.linalg.det(G), 0.0))
-    cells, _, _ = m._cells(robot.fk(q))
+    cells, _, _ = m._cells(robot.fk(q, frame=frame))
     size = int(np.prod(m.cell_shape))
 
     def per_cell(values, where):
@@ -243,7 +245,7 @@ def test_manipulability_per_cell_equals_numpy_over_the_same_samples(name: str) -
     np.testing.assert_allclose(m.manip_mean.reshape(-1), wmean, rtol=0, atol=1e-9)  # 2^-32 fixed point
     assert wmax.max() > 0
     sv = np.linalg.svd(J, compute_uv=False)
-    kappa = sv[:, min(6, robot.dof) - 1] / sv[:, 0]
+    kappa = sv[:, min(6, J.shape[2]) - 1] / sv[:, 0]
     kmax, kmean = per_cell(kappa, np.arange(n) % COND_EVERY == 0)
     # 1e-9: σmin/σmax from the Gram matrix's eigenvalues loses half the digits only where σmin ~ 1e-8,
     # which random samples do not reach; the 2^-32 fixed-point mean is exact to 1e-9.
@@ -295,7 +297,7 @@ def test_cross_section_pictures(tmp_path) -> None:
     np.testing.assert_array_equal(image[:, : idx.shape[0]], idx[::-1].T)
     assert extent[1] - extent[0] == pytest.approx(2 * idx.shape[0] * m.voxel_m)
     paths = plot_dexterity(robot, m, tmp_path)
-    assert [p.name for p in paths] == ["dexterity_index.png", "dexterity_manipulability.png"]
+    assert [p.name for p in paths] == ["dexterity_index.png", "dexterity_manipulability.png", "dexterity_condition.png"]
     for p in paths:
         img = iio.imread(p)
         assert img.shape[0] >= 700 and len(np.unique(img.reshape(-1, img.shape[-1]), axis=0)) > 50

@@ -66,7 +66,7 @@ def study(tmp_path_factory):
     spec = tmp_path_factory.mktemp("spec") / "arm3.toml"
     spec.write_text(SPEC)
     out = tmp_path_factory.mktemp("study")
-    return run_study([spec, "wam6"], samples=50_000, out_dir=out, check_samples=2000)
+    return run_study([spec, "wam6"], samples=50_000, out_dir=out, check_samples=2000, dexterity_samples=2_000_000)
 
 
 @pytest.mark.slow
@@ -77,6 +77,9 @@ def test_study_writes_every_file(study) -> None:
             assert_image(folder / f"{v}.png")
             assert_image(folder / f"render_{v}.png", 800)
         assert_image(folder / "section_xz.png")
+        for picture in ("dexterity_index", "dexterity_manipulability", "dexterity_condition"):
+            assert_image(folder / f"{picture}.png")
+        assert_image(folder / "render_dexterity.png", 800)
         gif = iio.imread(folder / "animation.gif", index=None)
         assert gif.ndim == 4 and gif.shape[0] > 10 and np.ptp(gif[0]) > 0 and np.any(gif[0] != gif[-5])
     assert study.report.is_file()
@@ -178,3 +181,17 @@ def test_a_figure_without_a_definition_meets_every_candidate() -> None:
     for what in ("flange from DH frame 0's origin", "flange from the shoulder", "flange from joint 1's axis"):
         assert what in text
     assert "Measured the same way" not in text and "base joint axis to the wrist" not in text
+
+
+@pytest.mark.slow
+def test_report_holds_the_dexterity_map(study) -> None:
+    """The map's numbers in metrics.json are the map's own, and the report prints exactly them."""
+    text = study.report.read_text()
+    for r in study.robots:
+        d = json.loads((study.out_dir / r.robot.name / "metrics.json").read_text())["dexterity"]
+        assert d["samples"] == 2_000_000 and d["symmetry"] == r.dexterity.symmetry
+        dex = r.dexterity.dexterous_volume_m3()
+        assert d["dexterous_volume_m3"] == {"0.5": dex[0.5], "0.9": dex[0.9]}
+        assert f"dexterous volume **{dex[0.5]:.3f} / {dex[0.9]:.3f} m³**" in text
+        assert f"({r.robot.name}/render_dexterity.png)" in text
+    assert {r.dexterity.symmetry for r in study.robots} == {"sector"}  # both turn joint 1 through less than 360°

@@ -281,3 +281,37 @@ def test_rotation_angle_between_is_accurate_to_1e12_near_a_half_turn() -> None:
         for Ra in random_rotations(rng, 200):
             Rb = Ra @ axis_angle(rng.normal(size=3), PI - gap)
             assert float(rotation_angle_between(Ra, Rb)) == pytest.approx(reference_angle(Ra, Rb), rel=0, abs=TOL)
+
+
+def test_branch_free_atan2_matches_numpy() -> None:
+    """The dexterity kernel's vectorisable atan2 (mjws.vecmath) against numpy's, to 1e-15 rad (a few ulp
+    of π), over random ratios of every scale and the axes; a bin edge moves by no more than that."""
+    import math
+
+    import numba
+
+    from mjws.vecmath import ATAN_CONSTANTS, atan2_lines
+
+    body = "\n".join("        " + line for line in atan2_lines("yy", "xx", "r"))
+    src = (
+        "\n".join(f"{k} = {v!r}" for k, v in ATAN_CONSTANTS.items())
+        + "\ndef f(y, x, o):\n    for i in range(len(y)):\n        yy = y[i]\n        xx = x[i]\n"
+        + body
+        + "\n        o[i] = r\n"
+    )
+    ns: dict = {"math": math}
+    exec(compile(src, "<atan2>", "exec"), ns)
+    f = numba.njit(ns["f"])
+    rng = np.random.default_rng(0)
+    y = np.concatenate([rng.normal(size=200_000) * 10.0 ** rng.uniform(-8, 8, 200_000), [0.0, 1.0, -1.0, 0.0, 1.0]])
+    x = np.concatenate([rng.normal(size=200_000), [1.0, 0.0, 0.0, -1.0, 1.0]])
+    out = np.empty_like(y)
+    f(y, x, out)
+    np.testing.assert_allclose(out, np.arctan2(y, x), rtol=0, atol=1e-15)
+    # Control: the comparison sees the coefficients — one of them off by 1e-6 shows.
+    ns2: dict = {"math": math}
+    exec(compile(src, "<atan2>", "exec"), ns2)
+    ns2["AT_P0"] = ATAN_CONSTANTS["AT_P0"] * (1 + 1e-6)  # numba reads globals when it compiles
+    g = numba.njit(ns2["f"])
+    g(y, x, out)
+    assert np.abs(out - np.arctan2(y, x)).max() > 1e-12

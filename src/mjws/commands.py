@@ -19,7 +19,7 @@ from tqdm import tqdm
 
 from mjws.catalog import list_robots, models_dir
 from mjws.crosscheck import crosscheck
-from mjws.errors import ArgumentError
+from mjws.errors import ArgumentError, RenderError
 from mjws.ik import solve_ik
 from mjws.mjcf import write_model_folder
 from mjws.poses import load_poses, poses_to_transforms
@@ -141,6 +141,8 @@ def cmd_reach(args: argparse.Namespace) -> int:
     dmap = DexterityMap.load(args.map) if args.map else None
     if dmap is not None and dmap.robot != robot.name:
         raise ArgumentError(f"{args.map}: a map of {dmap.robot!r}, not of {robot.name!r}")
+    if dmap is not None and dmap.frame is not None:
+        raise ArgumentError(f"{args.map}: a map of DH frame {dmap.frame}, not of the tool (mjws dexterity --frame)")
     T = poses_to_transforms(rows)
     res = solve_ik(robot, T, pos_tol=args.pos_tol / 1000.0, rot_tol=math.radians(args.rot_tol))
     index = dmap.index_at(T) if dmap is not None else None
@@ -181,16 +183,24 @@ def cmd_dexterity(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot)
     if args.output:
         _check_writable(Path(args.output))
-    m = dexterity_map(
-        robot, args.samples, voxel=args.voxel, directions=args.directions, rolls=args.rolls, seed=args.seed
-    )
+    bar, update = progress_bar(f"{robot.name} dexterity map")
+    try:
+        m = dexterity_map(robot, args.samples, voxel=args.voxel, directions=args.directions, rolls=args.rolls,
+                          seed=args.seed, frame=args.frame, progress=update)  # fmt: skip
+    finally:
+        bar.close()
     if args.output:
         m.save(args.output)
     if args.plots:
         from mjws.dexterity_plots import plot_dexterity  # matplotlib only for the commands that draw
+        from mjws.dexterity_render import render_dexterity
 
         for path in plot_dexterity(robot, m, args.plots):
             print(path, file=sys.stderr)
+        try:
+            print(render_dexterity(robot, m, Path(args.plots) / "render_dexterity.png"), file=sys.stderr)
+        except RenderError as exc:
+            print(f"mjws: warning: {exc} (the cross-sections are written)", file=sys.stderr)
     metrics = m.metrics()
     if args.json:
         print(json.dumps(metrics, indent=2))
@@ -200,7 +210,9 @@ def cmd_dexterity(args: argparse.Namespace) -> int:
         print(
             f"{robot.name}: {m.samples:.3g} samples ({state}) in {m.seconds:.1f} s, {m.directions} directions x "
             f"{m.rolls} rolls, {m.voxel_m:g} m cells ({m.symmetry} symmetry); reachable {m.reachable_volume_m3():.3f} "
-            f"m^3; dexterous {dex}; mean index {metrics['index_mean']:.3f}"
+            f"m^3; dexterous {dex}; mean index {metrics['index_mean']:.3f}; manipulability max "
+            f"{metrics['manipulability_max']:.4g} (L = {m.length_m:.3f} m), inverse condition max "
+            f"{metrics['inverse_condition_max']:.3f}"
         )
     return 0
 

@@ -92,29 +92,33 @@ _BINNING = [
 ]
 
 
-def _gram(robot: Robot, jac: list[str]) -> tuple[int, list[list[str]]]:
-    """The Gram matrix of the scaled Jacobian (entries ``jac``, ``(6, dof)`` row-major) as expressions:
-    ``J̃ J̃ᵀ`` (6 × 6) from six joints on, ``J̃ᵀ J̃`` (dof × dof) below, so it is never rank-deficient by shape."""
+def _gram(robot: Robot, code: ChainCode, jac: list[str]) -> tuple[int, list[list[str]]]:
+    """The Gram matrix of the scaled Jacobian (entries ``jac``, ``(6, dof)`` row-major) as expressions,
+    over the columns of the joints that move the mapped frame (``m`` of them): ``J̃ J̃ᵀ`` (6 × 6) from six
+    on, ``J̃ᵀ J̃`` (m × m) below, so it is never rank-deficient by shape."""
     dof = robot.dof
-    n = 6 if dof >= 6 else dof
+    col = {row: k for k, row in enumerate(robot.free)}
+    cols = [col[row] for row, _, _ in code.axes]
+    n = 6 if len(cols) >= 6 else len(cols)
 
     def entry(a: int, b: int) -> str:
-        if dof >= 6:
-            return " + ".join(f"{jac[a * dof + k]} * {jac[b * dof + k]}" for k in range(dof))
-        return " + ".join(f"{jac[k * dof + a]} * {jac[k * dof + b]}" for k in range(6))
+        if len(cols) >= 6:
+            return " + ".join(f"{jac[a * dof + k]} * {jac[b * dof + k]}" for k in cols)
+        return " + ".join(f"{jac[r * dof + cols[a]]} * {jac[r * dof + cols[b]]}" for r in range(6))
 
     return n, [[entry(a, b) for b in range(a + 1)] for a in range(n)]
 
 
 def _manipulability(robot: Robot, code: ChainCode) -> list[str]:
-    """Straight-line source setting ``mw``, Yoshikawa's ``sqrt(det(J̃ J̃ᵀ))`` (``det(J̃ᵀ J̃)`` below 6 joints)
+    """Straight-line source setting ``mw``, Yoshikawa's ``sqrt(det(J̃ J̃ᵀ))`` (``det(J̃ᵀ J̃)`` below 6 joints
+    moving the frame)
     of the scaled Jacobian ``J̃ = [J_v / L; J_ω]``, ``L = inv_len⁻¹`` the characteristic length
     (dimensionless): an unrolled Cholesky factorisation, no branches and no arrays, so the block loop
     vectorises. A pivot below 1e-30 (the Gram matrix's entries are O(1)) counts as zero in the
     determinant and is floored in the factor, which keeps every later entry finite."""
     jac = [f"jj_{i}" for i in range(6 * robot.dof)]
     out = jacobian_lines(robot, code, [f"dd_p{r}" for r in range(3)], lambda i: jac[i], "inv_len")
-    n, g = _gram(robot, jac)
+    n, g = _gram(robot, code, jac)
     out.append("det = 1.0")
     for a in range(n):
         for b in range(a + 1):
@@ -132,7 +136,7 @@ def _inverse_condition(robot: Robot, code: ChainCode) -> list[str]:
     scratch ``gm`` and the eigenvalues by :func:`_eig_ratio` (cyclic Jacobi)."""
     jac = [f"jj_{i}" for i in range(6 * robot.dof)]
     out = jacobian_lines(robot, code, [f"dd_p{r}" for r in range(3)], lambda i: jac[i], "inv_len")
-    n, g = _gram(robot, jac)
+    n, g = _gram(robot, code, jac)
     for a in range(n):
         for b in range(a + 1):
             out.append(f"gm[{a * n + b}] = gm[{b * n + a}] = {g[a][b]}")

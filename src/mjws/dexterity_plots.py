@@ -45,8 +45,16 @@ def section(m: DexterityMap, values: ArrayF) -> tuple[ArrayF, tuple[float, float
     return image, (x0, x0 + nx * v, z0, z0 + nz * v)
 
 
+_SYMMETRY = {
+    "revolution": "rotational symmetry",
+    "sector": "joint 1's partial turn folded in",
+    "none": "plain voxel map",
+}
+
+
 def plot_dexterity(robot: Robot, m: DexterityMap, out_dir: str | Path, *, size_px: int = 900) -> list[Path]:
-    """Writes ``dexterity_index.png`` and ``dexterity_manipulability.png`` into ``out_dir``; returns the paths."""
+    """Writes ``dexterity_index.png``, ``dexterity_manipulability.png`` and ``dexterity_condition.png`` (the
+    inverse condition number) into ``out_dir``; returns the paths."""
     out = Path(out_dir)
     reached = m.hits.reshape(m.cell_shape) > 0
     layers = [("index", m.index(), "reachability index (fraction of direction × roll cells reached)", (0.0, 1.0))]
@@ -54,6 +62,10 @@ def plot_dexterity(robot: Robot, m: DexterityMap, out_dir: str | Path, *, size_p
         wmax = m.manip_max.reshape(m.cell_shape)
         top = float(wmax.max()) if wmax.size else 1.0
         layers.append(("manipulability", wmax, f"max manipulability (Yoshikawa, L = {m.length_m:.3f} m)", (0.0, top)))
+    if m.cond_max is not None:
+        kmax = m.cond_max.reshape(m.cell_shape)
+        top = float(kmax.max()) if kmax.size else 1.0
+        layers.append(("condition", kmax, "max inverse condition number σmin/σmax (L-scaled Jacobian)", (0.0, top)))
     arm = skeleton(robot)
     written = []
     for name, values, label, (lo, hi) in layers:
@@ -73,7 +85,7 @@ def plot_dexterity(robot: Robot, m: DexterityMap, out_dir: str | Path, *, size_p
         dex = m.dexterous_volume_m3()
         ax.set_title(
             f"{m.robot}: {label.split(' (')[0]} in the plane through joint 1's axis "
-            f"({'rotational symmetry' if m.symmetry == 'revolution' else 'plain voxel map'})\n"
+            f"({_SYMMETRY[m.symmetry]})\n"
             f"{m.samples:.3g} samples, {m.voxel_m * 100:g} cm cells, {m.directions} directions × {m.rolls} rolls; "
             f"dexterous volume {dex[0.5]:.3f} m³ (index ≥ 0.5), {dex[0.9]:.3f} m³ (≥ 0.9)",
             fontsize=10,

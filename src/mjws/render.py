@@ -35,7 +35,16 @@ from mjws.streams import random_configurations
 from mjws.views import VIEW_NAMES
 from mjws.workspace import Workspace
 
-__all__ = ["MAX_POINTS", "render_animation", "render_views", "renderer"]
+__all__ = [
+    "MAX_POINTS",
+    "add_boxes",
+    "flags_off",
+    "png",
+    "render_animation",
+    "render_views",
+    "renderer",
+    "scene_option",
+]
 
 MAX_POINTS = 20_000
 
@@ -70,14 +79,14 @@ def renderer(robot: Robot, size: int) -> Iterator[tuple[mujoco.Renderer, mujoco.
         r.close()
 
 
-def _scene_option() -> mujoco.MjvOption:
+def scene_option() -> mujoco.MjvOption:
     opt = mujoco.MjvOption()
     opt.geomgroup[:] = 0
     opt.geomgroup[0] = opt.geomgroup[2] = 1  # the floor and the visual geoms, not the collision ones
     return opt
 
 
-def _flags_off(scene: mujoco.MjvScene) -> None:
+def flags_off(scene: mujoco.MjvScene) -> None:
     scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
     scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
 
@@ -89,6 +98,11 @@ def _add_points(scene: mujoco.MjvScene, points: ArrayF, size: float) -> None:
     z = points[:, 2]
     colours = matplotlib.colormaps["viridis"]((z - z.min()) / max(float(np.ptp(z)), 1e-9))
     colours[:, 3] = 0.85
+    add_boxes(scene, points, colours, size)
+
+
+def add_boxes(scene: mujoco.MjvScene, points: ArrayF, colours: ArrayF, size: float) -> None:
+    """Appends one box of half-edge ``size`` per point with its RGBA colour, as many as the scene holds."""
     half = np.array([size, size, size])
     eye = np.eye(3).ravel()
     n0 = scene.ngeom
@@ -98,7 +112,7 @@ def _add_points(scene: mujoco.MjvScene, points: ArrayF, size: float) -> None:
     scene.ngeom = n0 + min(room, len(points))
 
 
-def _png(pixels: npt.NDArray[np.uint8]) -> bytes:
+def png(pixels: npt.NDArray[np.uint8]) -> bytes:
     buf = io.BytesIO()
     iio.imwrite(buf, pixels, extension=".png")
     return buf.getvalue()
@@ -114,12 +128,12 @@ def render_views(robot: Robot, ws: Workspace, out_dir: str | Path, *, size: int 
     box = max(0.002, 0.0025 * robot.reach_bound())
     written = []
     with renderer(robot, size) as (r, _model, data):
-        opt = _scene_option()
+        opt = scene_option()
         for view in VIEW_NAMES:
             r.update_scene(data, camera=view, scene_option=opt)
-            _flags_off(r.scene)
+            flags_off(r.scene)
             _add_points(r.scene, pts, box)
-            written.append(atomic_write_bytes(Path(out_dir) / f"render_{view}.png", _png(r.render())))
+            written.append(atomic_write_bytes(Path(out_dir) / f"render_{view}.png", png(r.render())))
     return written
 
 
@@ -143,13 +157,13 @@ def render_animation(
     box = max(0.002, 0.0025 * robot.reach_bound())
     images = []
     with renderer(robot, size) as (r, model, data):
-        opt = _scene_option()
+        opt = scene_option()
         qadr = [int(model.jnt_qposadr[model.joint(name).id]) for name in robot.joint_names]
         for f, q in enumerate(path):
             data.qpos[qadr] = q
             mujoco.mj_kinematics(model, data)
             r.update_scene(data, camera="iso", scene_option=opt)
-            _flags_off(r.scene)
+            flags_off(r.scene)
             _add_points(r.scene, cloud, box * 0.8)
             scene = r.scene
             for a, b in itertools.pairwise(trail[: f + 1]):

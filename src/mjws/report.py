@@ -10,6 +10,7 @@ from mjws._version import __version__
 from mjws.claims import CLAIMS, ERRATA, REACHES
 
 if TYPE_CHECKING:
+    from mjws.dexterity import DexterityMap
     from mjws.study import RobotResult
     from mjws.workspace import Workspace
 
@@ -52,6 +53,7 @@ def format_report(results: list[RobotResult], *, samples: int | None, seed: int)
             "voxel volume (m³)",
             "continuum volume (m³)",
             "est. remaining",
+            "dexterous volume, index ≥ 0.5 / ≥ 0.9 (m³)",
             "cross-check max error",
             "published",
         ]
@@ -70,6 +72,7 @@ def format_report(results: list[RobotResult], *, samples: int | None, seed: int)
                 f"{w.volume_m3:.3f}",
                 _continuum(w),
                 est,
+                _dexterous(r.dexterity),
                 f"{c.max_pos_err_m:.1e} m, {c.max_rot_err:.1e} rad ({'pass' if c.passed else 'FAIL'})",
                 f"{claim.value_m:g} m ({claim.who})" if claim else "—",
             ]
@@ -78,6 +81,36 @@ def format_report(results: list[RobotResult], *, samples: int | None, seed: int)
     for r in results:
         parts += _robot_section(r, r.robot.describe())
     return "\n".join(parts) + "\n"
+
+
+def _dexterous(m: DexterityMap | None) -> str:
+    if m is None:
+        return "—"
+    dex = m.dexterous_volume_m3()
+    return f"{dex[0.5]:.3f} / {dex[0.9]:.3f}"
+
+
+def _dexterity_lines(m: DexterityMap, name: str, rendered: bool) -> list[str]:
+    metrics = m.metrics()
+    state = "converged" if m.converged else "fixed budget"
+    how = {"revolution": "solid of revolution: (ρ, ζ) rings about joint 1's axis",
+           "sector": "joint 1's partial turn: azimuth sectors folded into voxels",
+           "none": "plain voxel map"}[m.symmetry]  # fmt: skip
+    out = [
+        f"**Dexterity map** ({m.voxel_m * 100:g} cm cells × {m.directions} approach directions × {m.rolls} rolls; "
+        f"{how}; {m.samples:,} samples, {state}, {m.seconds:.1f} s): reachable {m.reachable_volume_m3():.3f} m³, "
+        f"dexterous volume **{_dexterous(m)} m³** (reachability index ≥ 0.5 / ≥ 0.9), mean index "
+        f"{metrics['index_mean']:.3f}; largest Yoshikawa manipulability {metrics['manipulability_max']:.4g} and "
+        f"inverse condition number {metrics['inverse_condition_max']:.3f} of the Jacobian with its linear rows "
+        f"divided by L = {m.length_m:.3f} m.",
+        "",
+        f"![reachability index]({name}/dexterity_index.png) ![manipulability]({name}/dexterity_manipulability.png)",
+        "",
+        f"![inverse condition number]({name}/dexterity_condition.png)"
+        + (f" ![the arm inside its map]({name}/render_dexterity.png)" if rendered else ""),
+        "",
+    ]
+    return out
 
 
 def _m(value: float | None) -> str:
@@ -172,6 +205,8 @@ def _robot_section(r: RobotResult, table: str) -> list[str]:
         where, items = ERRATA[name]
         out += [f"**The paper's errata** for this arm (each tested; details in `{where}`):", ""]
         out += [f"- {item}" for item in items] + [""]
+    if r.dexterity is not None:
+        out += _dexterity_lines(r.dexterity, name, r.render_problem is None)
     imgs = [f"![{v}]({name}/{v}.png)" for v in ("iso", "top", "side_xz", "side_yz")]
     out += [" ".join(imgs[:2]), "", " ".join(imgs[2:]), "", f"![cross-section]({name}/section_xz.png)", ""]
     if r.render_problem is None:

@@ -2,7 +2,9 @@
 
 For each robot, ``DIR/<robot>/`` receives ``{iso,top,side_xz,side_yz}.png`` (matplotlib),
 ``section_xz.png``, ``render_{iso,top,side_xz,side_yz}.png`` (MuJoCo, offscreen),
-``animation.gif``, ``metrics.json`` and ``crosscheck.json``; ``DIR/report.md`` gathers it
+``animation.gif``, the dexterity map's ``dexterity_{index,manipulability,condition}.png`` and
+``render_dexterity.png``, ``metrics.json`` (with the map's metrics under ``"dexterity"``) and
+``crosscheck.json``; ``DIR/report.md`` gathers it
 all with the DH tables, the vendors' claims beside the computed values and the paper's
 errata. Every file is written atomically. Without OpenGL the renders are skipped with a
 one-line reason and everything else is written.
@@ -23,6 +25,10 @@ from tqdm import tqdm
 from mjws.catalog import list_robots
 from mjws.claims import CLAIMS, PAPER_FRAME
 from mjws.crosscheck import CrosscheckReport, crosscheck
+from mjws.dexterity import DexterityMap
+from mjws.dexterity_plots import plot_dexterity
+from mjws.dexterity_render import render_dexterity
+from mjws.dexterity_sampling import dexterity_map
 from mjws.errors import RenderError
 from mjws.io import atomic_write_text
 from mjws.plots import plot_frame_comparison, plot_section, plot_views
@@ -42,6 +48,7 @@ class RobotResult:
     workspace: Workspace
     check: CrosscheckReport
     paper_workspace: Workspace | None = None
+    dexterity: DexterityMap | None = None
     files: list[Path] = field(default_factory=list)
     render_problem: str | None = None
     seconds: dict[str, float] = field(default_factory=dict)
@@ -71,6 +78,8 @@ def run_study(
     check_samples: int = 10_000,
     render_size: int = 800,
     animation: bool = True,
+    dexterity: bool = True,
+    dexterity_samples: int | None = None,
     warn: Callable[[str], None] | None = None,
 ) -> StudyResult:
     """Runs the study for ``robots`` (default: every bundled robot) into ``out_dir``.
@@ -83,6 +92,8 @@ def run_study(
         check_samples: Static cross-check configurations per robot.
         render_size: Edge of the MuJoCo renders [px].
         animation: Also write ``animation.gif``.
+        dexterity: Also build the dexterity map (default settings) and draw it.
+        dexterity_samples: Its samples; ``None``: until converged.
         warn: Receives one-line warnings (default: print to stderr).
     """
     warn = warn or (lambda msg: print(f"mjws: warning: {msg}", file=sys.stderr))
@@ -93,7 +104,7 @@ def run_study(
     for robot in loaded:
         folder = out / robot.name
         folder.mkdir(parents=True, exist_ok=True)
-        bar = _stage_bar(5, robot.name)
+        bar = _stage_bar(6, robot.name)
         times: dict[str, float] = {}
         t = time.perf_counter()
         check = crosscheck(robot, samples=check_samples, seed=seed, stepped_targets=4, hold_s=0.5)
@@ -122,7 +133,18 @@ def run_study(
                 warn(f"{render_problem} (plots, metrics and the report are still written)")
         times["renders"] = time.perf_counter() - t
         bar.update()
+        t = time.perf_counter()
+        dmap = None
+        if dexterity:
+            dmap = dexterity_map(robot, dexterity_samples, seed=seed)
+            files += plot_dexterity(robot, dmap, folder)
+            if render_problem is None:
+                files.append(render_dexterity(robot, dmap, folder / "render_dexterity.png", size=render_size))
+        times["dexterity"] = time.perf_counter() - t
+        bar.update()
         metrics = {**ws.metrics(), **_claim_fields(robot, ws)}
+        if dmap is not None:
+            metrics["dexterity"] = dmap.metrics()
         if paper_ws is not None:
             metrics["paper_frame"] = {
                 k: paper_ws.metrics()[k]
@@ -132,7 +154,7 @@ def run_study(
         files.append(atomic_write_text(folder / "crosscheck.json", json.dumps(check.to_dict(), indent=2) + "\n"))
         bar.update()
         bar.close()
-        results.append(RobotResult(robot, ws, check, paper_ws, files, render_problem, times))
+        results.append(RobotResult(robot, ws, check, paper_ws, dmap, files, render_problem, times))
     report = atomic_write_text(out / "report.md", format_report(results, samples=samples, seed=seed))
     return StudyResult(out, results, report)
 
