@@ -41,7 +41,7 @@ def test_build_writes_a_loadable_folder(tmp_path, capsys, write_spec) -> None:
     out = tmp_path / "out"
     assert main(["build", str(spec), "-o", str(out)]) == 0
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["CHANGELOG.md", "README.md", "arm2.toml", "arm2.xml", "scene.xml"]
+    assert names == ["CHANGELOG.md", "README.md", "arm2.toml", "arm2.urdf", "arm2.xml", "scene.xml"]
     model = mujoco.MjModel.from_xml_path(str(out / "scene.xml"))
     assert model.njnt == 2 and model.nu == 2 and model.ncam == 4
     assert (out / "arm2.xml").read_text() == mjws.mjcf.build_mjcf(mjws.load_robot(spec))

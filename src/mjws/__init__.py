@@ -15,6 +15,8 @@ from mjws.mjcf import build_mjcf, build_scene, compile_model, write_model_folder
 from mjws.robot import Joint, LinkDynamics, Robot
 from mjws.sampling import sample_workspace
 from mjws.spec import load_robot, parse_spec
+from mjws.spec_writer import spec_toml
+from mjws.urdf import build_urdf
 from mjws.workspace import Workspace
 
 __all__ = [
@@ -33,6 +35,7 @@ __all__ = [
     "__version__",
     "build_mjcf",
     "build_scene",
+    "build_urdf",
     "compile_model",
     "crosscheck",
     "dexterity_map",
@@ -42,5 +45,6 @@ __all__ = [
     "parse_spec",
     "sample_workspace",
     "solve_ik",
+    "spec_toml",
     "write_model_folder",
 ]

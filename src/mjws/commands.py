@@ -20,14 +20,27 @@ from tqdm import tqdm
 from mjws.catalog import list_robots, models_dir
 from mjws.crosscheck import crosscheck
 from mjws.errors import ArgumentError
+from mjws.extract import robot_from_mjcf_text
 from mjws.ik import solve_ik
-from mjws.mjcf import write_model_folder
+from mjws.io import atomic_write_text
+from mjws.mjcf import build_mjcf, write_model_folder
 from mjws.poses import load_poses, poses_to_transforms
 from mjws.robot import Robot
 from mjws.sampling import sample_workspace
 from mjws.spec import load_robot
+from mjws.spec_writer import spec_toml
 
-__all__ = ["cmd_build", "cmd_check", "cmd_dexterity", "cmd_list", "cmd_reach", "cmd_show", "cmd_study", "cmd_workspace"]
+__all__ = [
+    "cmd_build",
+    "cmd_check",
+    "cmd_dexterity",
+    "cmd_dh",
+    "cmd_list",
+    "cmd_reach",
+    "cmd_show",
+    "cmd_study",
+    "cmd_workspace",
+]
 
 
 def cmd_list(args: argparse.Namespace) -> int:
@@ -48,6 +61,21 @@ def cmd_build(args: argparse.Namespace) -> int:
     out = args.output or (models_dir() / robot.name if robot.path is None or _is_bundled(robot) else robot.name)
     for path in write_model_folder(robot, out):
         print(path)
+    return 0
+
+
+def cmd_dh(args: argparse.Namespace) -> int:
+    """The DH table of a URDF or MJCF file's chain (or a spec's, in the other convention), printed; ``-o``: a spec."""
+    if Path(args.file).suffix.lower() in (".urdf", ".xml"):
+        robot = load_robot(args.file, tip=args.tip, convention=args.convention)
+    else:  # a spec or a bundled name: extracted again from its own MJCF (say, to change the convention)
+        spec_robot = load_robot(args.file)
+        robot = robot_from_mjcf_text(
+            build_mjcf(spec_robot), tip=args.tip or "attachment_site", convention=args.convention, label=args.file
+        )
+    print(robot.describe())
+    if args.output:
+        print(atomic_write_text(args.output, spec_toml(robot)), file=sys.stderr)
     return 0
 
 

@@ -19,10 +19,11 @@ import dataclasses
 import math
 import tomllib
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from mjws.catalog import NAME_RE, bundled_spec, list_robots
-from mjws.errors import SpecError
+from mjws.errors import ArgumentError, SpecError
+from mjws.extract import robot_from_file
 from mjws.fields import check_keys, joint_number, limits, number, pose, string, units
 from mjws.robot import Joint, LinkDynamics, Robot
 from mjws.units import to_si
@@ -38,16 +39,29 @@ _DYNAMICS_KEYS = {"mass", "com", "inertia", "kp", "kd", "effort"}
 _OVERRIDE_KEYS = {"limits", "home"}
 
 
-def load_robot(name_or_path: str | Path) -> Robot:
-    """A bundled robot by name, or a robot from a spec file.
+def load_robot(
+    name_or_path: str | Path,
+    *,
+    tip: str | None = None,
+    convention: Literal["standard", "modified"] = "standard",
+) -> Robot:
+    """A bundled robot by name, a robot from a spec file, or the serial chain of a URDF or MJCF file.
 
     Args:
-        name_or_path: A name from :func:`~mjws.catalog.list_robots`, or a path to a ``.toml`` spec.
+        name_or_path: A name from :func:`~mjws.catalog.list_robots`, a path to a ``.toml`` spec, or a
+            ``.urdf`` / MJCF ``.xml`` file, whose chain is extracted (:mod:`mjws.extract`).
+        tip: For a URDF or MJCF file: the body or site that ends the chain (default: the single leaf).
+        convention: For a URDF or MJCF file: the DH convention of the extracted table.
 
     Raises:
-        SpecError: No such robot or file, or the spec is invalid.
+        SpecError: No such robot or file, or the spec (or model file) is invalid.
+        ArgumentError: ``tip`` or ``convention`` given for a spec.
     """
     text = str(name_or_path)
+    if Path(text).suffix.lower() in (".urdf", ".xml"):
+        return robot_from_file(text, tip=tip, convention=convention)
+    if tip is not None or convention != "standard":
+        raise ArgumentError("tip and convention apply to a .urdf or MJCF .xml file only; a spec states its own")
     if isinstance(name_or_path, str) and NAME_RE.fullmatch(text):
         candidate = bundled_spec(text)
         if candidate is not None:

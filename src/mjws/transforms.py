@@ -84,12 +84,20 @@ def rpy_to_matrix(rpy: npt.ArrayLike) -> ArrayF:
 
 
 def matrix_to_rpy(R: npt.ArrayLike) -> ArrayF:
-    """A 3×3 rotation to URDF roll-pitch-yaw [rad] (the inverse of :func:`rpy_to_matrix`, pitch in [-π/2, π/2])."""
+    """A 3×3 rotation to URDF roll-pitch-yaw [rad] (the inverse of :func:`rpy_to_matrix`, pitch in [-π/2, π/2]).
+
+    Full precision at and near gimbal lock (pitch = ±π/2): yaw is taken from the first column,
+    then roll and pitch from ``Rz(-yaw)·R = Ry(pitch)·Rx(roll)``, whose entries are well
+    conditioned there. (Roll from ``m[2, 1], m[2, 2]``, both of size cos(pitch), would lose
+    relative precision 1e-16 / cos(pitch): 1e-8 rad at 1e-8 from gimbal lock.) At gimbal lock
+    itself only roll − yaw is defined; yaw is 0 and roll carries it. ``rpy_to_matrix`` of the
+    result equals ``R`` to rounding (~1e-16) everywhere.
+    """
     m = np.asarray(R, dtype=np.float64)[:3, :3]
-    pitch = np.arctan2(-m[2, 0], np.hypot(m[0, 0], m[1, 0]))
-    if np.hypot(m[0, 0], m[1, 0]) < 1e-12:  # gimbal lock: only roll ± yaw is defined; put it in roll
-        return np.array([np.arctan2(-m[1, 2], m[1, 1]), pitch, 0.0])
-    return np.array([np.arctan2(m[2, 1], m[2, 2]), pitch, np.arctan2(m[1, 0], m[0, 0])])
+    yaw = float(np.arctan2(m[1, 0], m[0, 0]))  # atan2(0, 0) = 0 at gimbal lock
+    cy, sy = np.cos(yaw), np.sin(yaw)
+    r = np.array([[cy, sy, 0.0], [-sy, cy, 0.0], [0.0, 0.0, 1.0]]) @ m  # Ry(pitch)·Rx(roll)
+    return np.array([np.arctan2(-r[1, 2], r[1, 1]), np.arctan2(-r[2, 0], r[0, 0]), yaw])
 
 
 def xyz_rpy_to_transform(xyz: npt.ArrayLike, rpy: npt.ArrayLike) -> ArrayF:

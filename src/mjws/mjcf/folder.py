@@ -1,4 +1,4 @@
-"""A model folder: ``<name>.xml``, ``scene.xml``, and (where absent) the spec, a README and a CHANGELOG."""
+"""A model folder: ``<name>.xml``, ``<name>.urdf``, ``scene.xml``, and (where absent) the spec, README, CHANGELOG."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ from mjws._version import __version__
 from mjws.io import atomic_write_text
 from mjws.mjcf.scene import build_scene
 from mjws.mjcf.writer import build_mjcf
+from mjws.urdf import build_urdf
 
 if TYPE_CHECKING:
     from mjws.robot import Robot
@@ -26,19 +27,23 @@ def model_readme(robot: Robot) -> str:
         f"from `{Path(robot.path).name if robot.path else robot.name + '.toml'}`.\n\n"
         f"- `{robot.name}.xml`: the robot (joints `joint<i>`, actuators `actuator<i>`, "
         f"sites `frame0…frame{robot.n_joints}` and `attachment_site`, keyframe `home`).\n"
+        f"- `{robot.name}.urdf`: the same links, joints, inertials and primitives for ROS tools, with the DH "
+        f"frames as fixed links `frame0…frame{robot.n_joints}` and `tool`; each capsule is a cylinder and two "
+        "spheres (URDF has no capsule); joint `velocity` (and `effort` where the spec gives none) is 0, unknown.\n"
         "- `scene.xml`: floor, lights and the cameras `iso`, `top`, `side_xz`, `side_yz`.\n\n"
         "Open it with `python -m mujoco.viewer --mjcf scene.xml`.\n\n```\n" + robot.describe() + "\n```\n"
     )
 
 
 def write_model_folder(robot: Robot, out_dir: str | Path) -> list[Path]:
-    """Writes ``<name>.xml`` and ``scene.xml`` (and, where absent, the spec, a README and a CHANGELOG).
+    """Writes ``<name>.xml``, ``<name>.urdf`` and ``scene.xml`` (and, where absent, the spec, a README and a CHANGELOG).
 
     Every file is written atomically; an existing README or CHANGELOG is kept.
     """
     out = Path(out_dir)
     written = [
         atomic_write_text(out / f"{robot.name}.xml", build_mjcf(robot)),
+        atomic_write_text(out / f"{robot.name}.urdf", build_urdf(robot)),
         atomic_write_text(out / "scene.xml", build_scene(robot)),
     ]
     if robot.path and not (out / f"{robot.name}.toml").exists() and Path(robot.path).suffix == ".toml":

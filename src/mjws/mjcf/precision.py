@@ -25,7 +25,7 @@ from mjws.transforms import matrix_to_quat
 if TYPE_CHECKING:
     from mjws.robot import Robot
 
-__all__ = ["fmt", "fmts", "rewrite_exact"]
+__all__ = ["fmt", "fmt_near", "fmts", "rewrite_exact"]
 
 
 def fmt(x: float) -> str:
@@ -41,7 +41,7 @@ def fmts(v: npt.ArrayLike) -> str:
     return " ".join(fmt(float(x)) for x in np.asarray(v, dtype=np.float64).ravel())
 
 
-def _fmt_near(values: npt.ArrayLike) -> str:
+def fmt_near(values: npt.ArrayLike) -> str:
     """Each value as the shortest decimal within 1e-15 × the largest magnitude of ``values``."""
     v = np.asarray(values, dtype=np.float64).ravel()
     tol = 1e-15 * float(np.abs(v).max(initial=0.0))
@@ -90,9 +90,9 @@ def _rewrite_inertials(root: ET.Element, robot: Robot) -> None:
         mass, com, inertia = values[name]
         inertial.attrib.clear()
         full = [inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2], inertia[1, 2]]
-        inertial.set("pos", _fmt_near(com))
-        inertial.set("mass", _fmt_near([mass]))
-        inertial.set("fullinertia", _fmt_near(full))
+        inertial.set("pos", fmt_near(com))
+        inertial.set("mass", fmt_near([mass]))
+        inertial.set("fullinertia", fmt_near(full))
 
 
 def rewrite_exact(xml: str, robot: Robot, lay: Layout) -> str:
