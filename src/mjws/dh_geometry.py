@@ -22,7 +22,8 @@ where the geometry leaves freedom, and the degenerate cases:
 * **intersecting axes** (distance below 1e-12 m): ``x_i`` along their cross product, ``a_i = 0``.
 * **parallel axes** (``|z_i × z_(i+1)| < 1e-12``): the common normal is any of a family, so
   ``d`` is not unique. mjws takes the normal through the foot of the previous normal on axis i
-  (frame 0's origin for i = 1): ``d_i = 0`` (standard; ``d_(i+1) = 0`` modified), the offset
+  (frame 0's origin for i = 1): ``d_i = 0`` (in both conventions ``d_i`` runs along axis i between
+  the normals i-1 and i), the offset
   along the axes carried by the next row whose normal is unique — UR's ``d2 = d3 = 0``, ``d4``.
 * **coincident axes** (parallel, within 1e-12 m): ``x_i = x_(i-1)``, ``a_i = 0`` (``α = π`` if
   opposed).
