@@ -328,6 +328,19 @@ def test_features_work_on_an_extracted_robot(tmp_path_factory) -> None:
     assert ma.reachable_volume_m3() == pytest.approx(mb.reachable_volume_m3(), rel=0.02)
 
 
+def test_missing_meshes_are_dropped(tmp_path: Path) -> None:
+    """A ROS URDF names meshes by package:// paths: the chain and the explicit inertials are read without them."""
+    original = _arm(DEGENERATE["intersecting"])
+    text = build_urdf(original).replace('<sphere radius="', '<mesh filename="package://arm/x.stl" r="', 1)
+    (tmp_path / "arm.urdf").write_text(text)
+    robot = robot_from_file(tmp_path / "arm.urdf", tip="tool")
+    pos, rot = fk_error(robot, original, random_q(original, 1000, 1))
+    assert pos < TOL and rot < TOL
+    assert robot.dynamics[0].mass == pytest.approx(
+        mujoco.MjModel.from_xml_string(build_mjcf(original)).body("link1").mass[0]
+    )
+
+
 def test_mjcf_text_extraction_names_its_label() -> None:
     with pytest.raises(mjws.SpecError, match=r"^mine: MuJoCo cannot read it"):
         robot_from_mjcf_text("<mujoco><worldbody>", label="mine")

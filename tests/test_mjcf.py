@@ -21,7 +21,7 @@ BUNDLED = mjws.list_robots()
 @pytest.mark.parametrize("name", BUNDLED)
 def test_model_folder_has_its_files(name: str) -> None:
     folder = models_dir() / name
-    for f in (f"{name}.toml", f"{name}.xml", "scene.xml", "README.md", "CHANGELOG.md"):
+    for f in (f"{name}.toml", f"{name}.xml", f"{name}.urdf", "scene.xml", "README.md", "CHANGELOG.md"):
         assert (folder / f).is_file(), f"{folder / f} missing"
 
 

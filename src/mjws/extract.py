@@ -10,6 +10,10 @@ mounting frame) to DH frame 0, ``tool`` the last DH frame to the tip's frame. Hi
 the limits (an unlimited hinge is continuous), masses and inertias are MuJoCo's compiled ones
 (the rigid bodies each joint moves, combined, in DH frame i).
 
+Mesh files MuJoCo cannot open (a ROS ``package://`` path) are dropped with their geoms and the
+file compiled again: kinematics and explicit inertials do not need them (a mass MuJoCo would have
+computed from a mesh is then missing).
+
 The result is verified before it is returned: its :meth:`~mjws.robot.Robot.fk_reference` against
 MuJoCo's own kinematics of the file at 256 seeded configurations inside the limits; a
 disagreement above 1e-9 m or 1e-9 rad raises :class:`~mjws.errors.SpecError`. Nothing in the file
@@ -88,7 +92,18 @@ def _compile(spec: mujoco.MjSpec, where: str | Path) -> mujoco.MjModel:
     try:
         return spec.compile()
     except ValueError as exc:
-        raise SpecError(f"MuJoCo cannot compile it: {_one_line(exc)}", path=where) from None
+        first = exc
+    if spec.meshes:  # mesh files that cannot be read (a ROS package:// path): the kinematics do not need them
+        for g in list(spec.geoms):
+            if g.type == mujoco.mjtGeom.mjGEOM_MESH:
+                spec.delete(g)
+        for m in list(spec.meshes):
+            spec.delete(m)
+        try:
+            return spec.compile()
+        except ValueError:
+            pass
+    raise SpecError(f"MuJoCo cannot compile it: {_one_line(first)}", path=where) from None
 
 
 def _name(model: mujoco.MjModel, obj: mujoco.mjtObj, i: int, kind: str) -> str:
