@@ -1,11 +1,12 @@
 """Dexterity map: kernel throughput against a numpy baseline, build time, and accuracy against IK.
 
-    .venv/bin/python benchmarks/dexterity.py [ROBOT ...]      (default: ur5e smokie)
+    .venv/bin/python benchmarks/dexterity.py [ROBOT ...]      (default: ur5e smokie wam7)
 
 Baseline: the numpy DH chain of benchmarks/fk.py with the same orientation binning in numpy
 (`OrientationBins.cells_of`) and `np.unique` over (voxel, cell), on 2e5 samples. Accuracy: RM4D's
 protocol — 3000 poses uniform in the reach cylinder about joint 1's axis with uniform random
-orientations; the truth is `solve_ik` success (1 mm / 1°).
+orientations; the truth is `solve_ik` success (1 mm / 1°). The poses are seed 1's (the query margin
+was chosen on seed 0's). Build times at the default 5 cm and at 2 cm cells.
 """
 
 from __future__ import annotations
@@ -31,8 +32,10 @@ def numpy_map(robot: mjws.Robot, n: int) -> int:
     return len(np.unique(np.column_stack([vox, cells]), axis=0))
 
 
-def accuracy(robot: mjws.Robot, m: mjws.dexterity.DexterityMap, n: int = 3000) -> tuple[float, float, float, float]:
-    rng = np.random.default_rng(0)
+def accuracy(
+    robot: mjws.Robot, m: mjws.dexterity.DexterityMap, n: int = 3000, seed: int = 1
+) -> tuple[float, float, float, float]:
+    rng = np.random.default_rng(seed)
     centre = np.asarray(m.axis[:3]) if m.axis else robot.base[:3, 3]
     R = robot.reach_bound()
     rho, ph, z = R * np.sqrt(rng.random(n)), rng.uniform(-np.pi, np.pi, n), rng.uniform(-R, R, n)
@@ -45,25 +48,32 @@ def accuracy(robot: mjws.Robot, m: mjws.dexterity.DexterityMap, n: int = 3000) -
 
 
 def main() -> None:
-    names = sys.argv[1:] or ["ur5e", "smokie"]
-    wam = mjws.load_robot("ur5e")
+    names = sys.argv[1:] or ["ur5e", "smokie", "wam7"]
+    ur5e, wam = mjws.load_robot("ur5e"), mjws.load_robot("wam7")
+    dexterity_map(ur5e, 1000)
     dexterity_map(wam, 1000)
     rows = [
-        ("numpy chain + binning + np.unique, 2e5", 2e5 / best_of(lambda: numpy_map(wam, 200_000), 1)),
-        ("mjws fused map kernel, ur5e, 2e7", 2e7 / best_of(lambda: dexterity_map(wam, 20_000_000), 2)),
+        ("numpy chain + binning + np.unique, 2e5", 2e5 / best_of(lambda: numpy_map(ur5e, 200_000), 1)),
+        ("mjws fused map kernel, ur5e (rings), 2e7", 2e7 / best_of(lambda: dexterity_map(ur5e, 20_000_000), 2)),
+        ("mjws fused map kernel, wam7 (sectors), 2e7", 2e7 / best_of(lambda: dexterity_map(wam, 20_000_000), 2)),
     ]
     print(f"# Dexterity map throughput; {machine()}\n")
     print(table(rows, "numpy chain + binning + np.unique, 2e5"))
-    print("\n| robot | symmetry | samples | build (s) | reachable share | accuracy | TPR | FPR |")
-    print("|---|---|---:|---:|---:|---:|---:|---:|")
+    print("\n| robot | symmetry | samples 5 cm | build 5 cm (s) | samples 2 cm | build 2 cm (s) "
+          "| reachable share | accuracy | TPR | FPR |")  # fmt: skip
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for name in names:
         robot = mjws.load_robot(name)
         t0 = time.perf_counter()
         m = dexterity_map(robot)
         built = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        fine = dexterity_map(robot, voxel=0.02)
+        built_fine = time.perf_counter() - t0
         share, acc, tpr, fpr = accuracy(robot, m)
         cells = f"{share:.3f} | {acc:.3f} | {tpr:.3f} | {fpr:.3f}"
-        print(f"| {name} | {m.symmetry} | {m.samples:.3g} | {built:.1f} | {cells} |")
+        print(f"| {name} | {m.symmetry} | {m.samples:.3g} | {built:.1f} | {fine.samples:.3g}"
+              f"{'' if fine.converged else ' (cap)'} | {built_fine:.1f} | {cells} |", flush=True)  # fmt: skip
 
 
 if __name__ == "__main__":
