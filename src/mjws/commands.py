@@ -161,6 +161,40 @@ def cmd_workspace(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_envelope(args: argparse.Namespace) -> int:
+    from mjws.envelope import FORMATS
+
+    robot = load_robot(args.robot)
+    out = Path(args.output)
+    if out.suffix.lower() not in FORMATS:
+        raise ArgumentError(f"{out}: mesh format must be one of {', '.join(FORMATS)}, got {out.suffix or 'none'!r}")
+    _check_writable(out)
+    bar, update = progress_bar(f"{robot.name} workspace")
+    try:
+        ws = sample_workspace(robot, args.samples, seed=args.seed, voxel=args.voxel, progress=update)
+    finally:
+        bar.close()
+    env = ws.envelope()
+    env.save(out, units=args.units)
+    metrics = {
+        **env.metrics(),
+        "units": args.units,
+        "file": str(out),
+        "volume_continuum_m3": ws.volume_continuum_m3,
+        "volume_continuum_err_m3": ws.volume_continuum_err_m3,
+    }
+    if args.json:
+        print(json.dumps(metrics, indent=2))
+    else:
+        closed = "watertight" if env.watertight and env.winding_consistent else "NOT watertight"
+        print(
+            f"{out}: {len(env.faces)} triangles, {env.shells} shell(s), {closed}, Euler number {env.euler_number}; "
+            f"encloses {env.volume_m3:.4f} m^3 (continuum volume {_m(ws.volume_continuum_m3)} ± "
+            f"{_m(ws.volume_continuum_err_m3)} m^3); vertices in {args.units}, mounting frame"
+        )
+    return 0
+
+
 def cmd_reach(args: argparse.Namespace) -> int:
     from mjws.dexterity import DexterityMap
 

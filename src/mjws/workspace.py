@@ -10,12 +10,15 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from mjws._types import ArrayF, ArrayU32
 from mjws.io import atomic_open
+
+if TYPE_CHECKING:
+    from mjws.envelope import Envelope
 
 __all__ = ["Workspace"]
 
@@ -131,6 +134,12 @@ class Workspace:
         if self.collisions is not None:
             out["collisions"] = self.collisions
         return out
+
+    def envelope(self, **kwargs: Any) -> Envelope:
+        """The closed triangle mesh of this workspace's boundary (:func:`mjws.envelope.envelope_mesh`)."""
+        from mjws.envelope import envelope_mesh  # scikit-image and trimesh only when a mesh is asked for
+
+        return envelope_mesh(self, **kwargs)
 
     def save(self, path: str | Path) -> None:
         """Writes grid, subsample and metrics to a ``.npz`` file, atomically."""
