@@ -11,9 +11,11 @@ import imageio.v3 as iio
 import mujoco
 import numpy as np
 import pytest
+import trimesh
 
 import mjws
 from mjws.mjcf import compile_model
+from mjws.render import animation_name
 from mjws.study import run_study
 from mjws.views import view_frame
 
@@ -75,13 +77,17 @@ def test_study_writes_every_file(study) -> None:
         folder = study.out_dir / name
         for v in PLOTS:
             assert_image(folder / f"{v}.png")
-            assert_image(folder / f"render_{v}.png", 800)
+            assert_image(folder / f"render_{v}.png", 1200)
         assert_image(folder / "section_xz.png")
         for picture in ("dexterity_index", "dexterity_manipulability", "dexterity_condition"):
             assert_image(folder / f"{picture}.png")
-        assert_image(folder / "render_dexterity.png", 800)
-        gif = iio.imread(folder / "animation.gif", index=None)
-        assert gif.ndim == 4 and gif.shape[0] > 10 and np.ptp(gif[0]) > 0 and np.any(gif[0] != gif[-5])
+        assert_image(folder / "render_dexterity.png", 1200)
+        anim = iio.imread(folder / animation_name(), index=None)
+        assert anim.ndim == 4 and anim.shape[0] > 10 and np.ptp(anim[0]) > 0 and np.any(anim[0] != anim[-5])
+        for v in ("side", "top"):
+            assert_image(folder / f"envelope_{v}.png")
+            assert (folder / f"envelope_{v}.svg").is_file() and (folder / f"envelope_{v}.pdf").is_file()
+        assert trimesh.load(folder / "envelope.stl", force="mesh").is_watertight
     assert study.report.is_file()
     assert_image(study.out_dir / "wam6" / "paper_frame.png")  # the paper's A1⋯A5 beside the flange
     assert not (study.out_dir / "arm3" / "paper_frame.png").exists()
@@ -195,3 +201,13 @@ def test_report_holds_the_dexterity_map(study) -> None:
         assert f"dexterous volume **{dex[0.5]:.3f} / {dex[0.9]:.3f} m³**" in text
         assert f"({r.robot.name}/render_dexterity.png)" in text
     assert {r.dexterity.symmetry for r in study.robots} == {"sector"}  # both turn joint 1 through less than 360°
+
+
+@pytest.mark.slow
+def test_report_holds_the_envelope(study) -> None:
+    text = study.report.read_text()
+    for r in study.robots:
+        m = json.loads((study.out_dir / r.robot.name / "metrics.json").read_text())
+        assert m["envelope"]["watertight"] and m["envelope"]["volume_m3"] == r.envelope.volume_m3
+        assert f"encloses {m['envelope']['volume_m3']:.3f} m³" in text
+        assert f"reach from the shoulder {m['datasheet_mm']['shoulder_reach_mm']:.0f} mm" in text

@@ -15,9 +15,11 @@ from __future__ import annotations
 
 import io
 import itertools
+import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import imageio.v3 as iio
 import matplotlib
@@ -29,15 +31,20 @@ from mjws import _gl
 from mjws._types import ArrayF
 from mjws.errors import RenderError
 from mjws.io import atomic_write_bytes
-from mjws.mjcf import compile_model
+from mjws.mjcf import build_mjcf, compile_model
+from mjws.mjcf.scene import build_scene
 from mjws.robot import Robot
 from mjws.streams import random_configurations
 from mjws.views import VIEW_NAMES
 from mjws.workspace import Workspace
 
+if TYPE_CHECKING:
+    from mjws.envelope import Envelope
+
 __all__ = [
     "MAX_POINTS",
     "add_boxes",
+    "animation_name",
     "flags_off",
     "png",
     "render_animation",
@@ -49,16 +56,68 @@ __all__ = [
 MAX_POINTS = 20_000
 
 
+ENVELOPE_RGBA = (0.25, 0.5, 0.85, 0.28)
+SIDE_ELEVATION_DEG = 12.0  # the side renders look down this much, so that the floor shows
+
+
+def _scene_model(robot: Robot, envelope: Envelope | None) -> mujoco.MjModel:
+    """The robot's scene, with the envelope as a translucent, collision-free mesh in the world if given."""
+    if envelope is None:
+        return compile_model(robot)
+    spec = mujoco.MjSpec.from_string(build_scene(robot), include={f"{robot.name}.xml": build_mjcf(robot).encode()})
+    mesh = spec.add_mesh()
+    mesh.name = "mjws_envelope"
+    mesh.uservert = envelope.vertices.astype(np.float32).ravel().tolist()
+    mesh.userface = envelope.faces.astype(np.int32).ravel().tolist()
+    mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
+    mesh.smoothnormal = True  # shade the marching-cubes facets as the smooth surface they approximate
+    geom = spec.worldbody.add_geom()
+    geom.type = mujoco.mjtGeom.mjGEOM_MESH
+    geom.meshname = "mjws_envelope"
+    geom.rgba = ENVELOPE_RGBA
+    geom.contype = geom.conaffinity = 0
+    geom.group = 2
+    return spec.compile()
+
+
+def _tilt_side_cameras(model: mujoco.MjModel, robot: Robot) -> None:
+    """Turns the ``side_*`` cameras about their horizontal axis through the point of their optical axis
+    nearest the mount, so that they look down by :data:`SIDE_ELEVATION_DEG` (the saved scene is unchanged)."""
+    for name in VIEW_NAMES:
+        if not name.startswith("side"):
+            continue
+        cam = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
+        flat = np.zeros(9)
+        mujoco.mju_quat2Mat(flat, model.cam_quat[cam])
+        R = flat.reshape(3, 3)
+        right, forward = R[:, 0], -R[:, 2]
+        pos = model.cam_pos[cam].copy()
+        dist = float((robot.base[:3, 3] - pos) @ forward)
+        lookat = pos + dist * forward
+        turn = np.zeros(4)
+        mujoco.mju_axisAngle2Quat(turn, right, -np.radians(SIDE_ELEVATION_DEG))
+        q = np.zeros(4)
+        mujoco.mju_mulQuat(q, turn, model.cam_quat[cam])
+        Rt = np.zeros(9)
+        mujoco.mju_quat2Mat(Rt, turn)
+        model.cam_quat[cam] = q
+        model.cam_pos[cam] = lookat - dist * (Rt.reshape(3, 3) @ forward)
+
+
 @contextmanager
-def renderer(robot: Robot, size: int) -> Iterator[tuple[mujoco.Renderer, mujoco.MjModel, mujoco.MjData]]:
-    """Yields ``(mujoco.Renderer, MjModel, MjData)`` for the robot's scene; closes the GL context after.
+def renderer(
+    robot: Robot, size: int, envelope: Envelope | None = None
+) -> Iterator[tuple[mujoco.Renderer, mujoco.MjModel, mujoco.MjData]]:
+    """Yields ``(mujoco.Renderer, MjModel, MjData)`` for the robot's scene (with the translucent envelope
+    mesh if given; the side cameras looking slightly down); closes the GL context after.
 
     Raises:
         RenderError: No OpenGL context (the message names the cause and the fix).
     """
     if _gl.GL_PROBLEM is not None:
         raise RenderError(f"no offscreen rendering: {_gl.GL_PROBLEM}; {_gl.FIX}")
-    model = compile_model(robot)
+    model = _scene_model(robot, envelope)
+    _tilt_side_cameras(model, robot)
     model.vis.global_.offwidth = max(model.vis.global_.offwidth, size)
     model.vis.global_.offheight = max(model.vis.global_.offheight, size)
     floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
@@ -118,16 +177,26 @@ def png(pixels: npt.NDArray[np.uint8]) -> bytes:
     return buf.getvalue()
 
 
-def render_views(robot: Robot, ws: Workspace, out_dir: str | Path, *, size: int = 800) -> list[Path]:
-    """Writes ``render_{iso,top,side_xz,side_yz}.png``; returns the paths.
+def render_views(
+    robot: Robot,
+    ws: Workspace,
+    out_dir: str | Path,
+    *,
+    size: int = 1200,
+    envelope: Envelope | None = None,
+    dots: bool | None = None,
+) -> list[Path]:
+    """Writes ``render_{iso,top,side_xz,side_yz}.png``: the arm at home inside the translucent ``envelope``
+    mesh, or inside the workspace subsample as dots (``dots``; default: dots only without an envelope).
 
     Raises:
         RenderError: No OpenGL context.
     """
-    pts = ws.points[:MAX_POINTS]
+    dots = envelope is None if dots is None else dots
+    pts = ws.points[:MAX_POINTS] if dots else ws.points[:0]
     box = max(0.002, 0.0025 * robot.reach_bound())
     written = []
-    with renderer(robot, size) as (r, _model, data):
+    with renderer(robot, size, envelope) as (r, _model, data):
         opt = scene_option()
         for view in VIEW_NAMES:
             r.update_scene(data, camera=view, scene_option=opt)
@@ -140,7 +209,8 @@ def render_views(robot: Robot, ws: Workspace, out_dir: str | Path, *, size: int 
 def render_animation(
     robot: Robot, ws: Workspace, out_path: str | Path, *, size: int = 400, frames: int = 48, seed: int = 0
 ) -> Path:
-    """An animated GIF of the arm moving through sampled configurations, the tool's trail drawn.
+    """An animation (MP4 or GIF, by ``out_path``'s suffix) of the arm moving through sampled configurations,
+    the tool's trail drawn.
 
     The arm moves along smooth joint-space paths between seeded configurations inside the
     limits (kinematics only), seen from the ``iso`` camera over the workspace cloud.
@@ -175,6 +245,20 @@ def render_animation(
                 mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.006, a, b)
                 scene.ngeom += 1
             images.append(r.render().copy())
+    out = Path(out_path)
+    if out.suffix.lower() == ".mp4":
+        with tempfile.TemporaryDirectory() as tmp:  # the encoder wants a file name ending .mp4
+            iio.imwrite(Path(tmp) / "a.mp4", np.stack(images), plugin="FFMPEG", fps=20, macro_block_size=8)
+            return atomic_write_bytes(out, (Path(tmp) / "a.mp4").read_bytes())
     buf = io.BytesIO()
     iio.imwrite(buf, np.stack(images), extension=".gif", duration=50, loop=0)
-    return atomic_write_bytes(out_path, buf.getvalue())
+    return atomic_write_bytes(out, buf.getvalue())
+
+
+def animation_name() -> str:
+    """``animation.mp4`` where an MP4 encoder is installed (``pip install mjws[video]``), else ``animation.gif``."""
+    try:
+        import imageio_ffmpeg  # noqa: F401
+    except ImportError:
+        return "animation.gif"
+    return "animation.mp4"

@@ -113,6 +113,26 @@ def _dexterity_lines(m: DexterityMap, name: str, rendered: bool) -> list[str]:
     return out
 
 
+def _envelope_lines(r: RobotResult, name: str) -> list[str]:
+    from mjws.datasheet import dimensions
+
+    e, w = r.envelope, r.workspace
+    assert e is not None
+    d = dimensions(r.robot, w)
+    closed = "watertight" if e.watertight and e.winding_consistent else "NOT watertight"
+    dead = f"{d['dead_zone_radius_mm']:.0f} mm" if d["dead_zone_radius_mm"] > 1000 * w.voxel_m else "none"
+    return [
+        f"**Work envelope** (`{name}/envelope.stl`, metres, mounting frame; {len(e.faces):,} triangles, {e.shells} "
+        f"shell(s), {closed}): encloses {e.volume_m3:.3f} m³ against the continuum volume {_continuum(w)} m³. "
+        f"Data sheet: reach from the shoulder {d['shoulder_reach_mm']:.0f} mm, above it {d['above_shoulder_mm']:.0f} "
+        f"mm, below it {d['below_shoulder_mm']:.0f} mm, from joint 1's axis {d['horizontal_reach_mm']:.0f} mm, "
+        f"inner dead zone {dead}, joint 1 over {d['joint1_range_deg']:.0f}°.",
+        "",
+        f"![envelope, side]({name}/envelope_side.png) ![envelope, top]({name}/envelope_top.png)",
+        "",
+    ]
+
+
 def _m(value: float | None) -> str:
     return "—" if value is None else f"{value:.4f}"
 
@@ -205,13 +225,18 @@ def _robot_section(r: RobotResult, table: str) -> list[str]:
         where, items = ERRATA[name]
         out += [f"**The paper's errata** for this arm (each tested; details in `{where}`):", ""]
         out += [f"- {item}" for item in items] + [""]
+    if r.envelope is not None:
+        out += _envelope_lines(r, name)
     if r.dexterity is not None:
         out += _dexterity_lines(r.dexterity, name, r.render_problem is None)
     imgs = [f"![{v}]({name}/{v}.png)" for v in ("iso", "top", "side_xz", "side_yz")]
     out += [" ".join(imgs[:2]), "", " ".join(imgs[2:]), "", f"![cross-section]({name}/section_xz.png)", ""]
     if r.render_problem is None:
         renders = [f"![render {v}]({name}/render_{v}.png)" for v in ("iso", "top", "side_xz", "side_yz")]
-        out += [" ".join(renders[:2]), "", " ".join(renders[2:]), "", f"![animation]({name}/animation.gif)", ""]
+        anim = next((f.name for f in r.files if f.name.startswith("animation.")), None)
+        out += [" ".join(renders[:2]), "", " ".join(renders[2:]), ""]
+        if anim is not None:
+            out += [f"![animation]({name}/{anim})" if anim.endswith(".gif") else f"[animation]({name}/{anim})", ""]
     else:
         out += [f"*MuJoCo renders skipped: {r.render_problem}*", ""]
     return out

@@ -1,11 +1,12 @@
 """The one-command study: model, cross-check, workspace, figures, renders, report.
 
 For each robot, ``DIR/<robot>/`` receives ``{iso,top,side_xz,side_yz}.png`` (matplotlib),
-``section_xz.png``, ``render_{iso,top,side_xz,side_yz}.png`` (MuJoCo, offscreen),
-``animation.gif``, the dexterity map's ``dexterity_{index,manipulability,condition}.png`` and
-``render_dexterity.png``, ``metrics.json`` (with the map's metrics under ``"dexterity"``) and
-``crosscheck.json``; ``DIR/report.md`` gathers it
-all with the DH tables, the vendors' claims beside the computed values and the paper's
+``section_xz.png``, ``render_{iso,top,side_xz,side_yz}.png`` (MuJoCo, offscreen; the arm inside the
+translucent envelope), ``animation.mp4`` (or ``.gif`` without an MP4 encoder), ``envelope.stl`` (metres,
+mounting frame), the data-sheet drawings ``envelope_{side,top}.{png,svg,pdf}``, the dexterity map's
+``dexterity_{index,manipulability,condition}.png`` and ``render_dexterity.png``, ``metrics.json`` (with
+the envelope, the drawing's dimensions and the map's metrics) and ``crosscheck.json``; ``DIR/report.md``
+gathers it all with the DH tables, the vendors' claims beside the computed values and the paper's
 errata. Every file is written atomically. Without OpenGL the renders are skipped with a
 one-line reason and everything else is written.
 """
@@ -25,14 +26,16 @@ from tqdm import tqdm
 from mjws.catalog import list_robots
 from mjws.claims import CLAIMS, PAPER_FRAME
 from mjws.crosscheck import CrosscheckReport, crosscheck
+from mjws.datasheet import dimensions, draw_datasheet
 from mjws.dexterity import DexterityMap
 from mjws.dexterity_plots import plot_dexterity
 from mjws.dexterity_render import render_dexterity
 from mjws.dexterity_sampling import dexterity_map
+from mjws.envelope import Envelope
 from mjws.errors import RenderError
 from mjws.io import atomic_write_text
 from mjws.plots import plot_frame_comparison, plot_section, plot_views
-from mjws.render import render_animation, render_views
+from mjws.render import animation_name, render_animation, render_views
 from mjws.report import format_report
 from mjws.robot import Robot
 from mjws.sampling import sample_workspace
@@ -49,6 +52,7 @@ class RobotResult:
     check: CrosscheckReport
     paper_workspace: Workspace | None = None
     dexterity: DexterityMap | None = None
+    envelope: Envelope | None = None
     files: list[Path] = field(default_factory=list)
     render_problem: str | None = None
     seconds: dict[str, float] = field(default_factory=dict)
@@ -76,8 +80,9 @@ def run_study(
     seed: int = 0,
     out_dir: str | Path = "renders",
     check_samples: int = 10_000,
-    render_size: int = 800,
+    render_size: int = 1200,
     animation: bool = True,
+    dots: bool = False,
     dexterity: bool = True,
     dexterity_samples: int | None = None,
     warn: Callable[[str], None] | None = None,
@@ -91,7 +96,8 @@ def run_study(
         out_dir: Output folder (created).
         check_samples: Static cross-check configurations per robot.
         render_size: Edge of the MuJoCo renders [px].
-        animation: Also write ``animation.gif``.
+        animation: Also write the animation (``animation.mp4`` with imageio-ffmpeg, else ``.gif``).
+        dots: Renders with the workspace subsample as dots instead of the envelope surface.
         dexterity: Also build the dexterity map (default settings) and draw it.
         dexterity_samples: Its samples; ``None``: until converged.
         warn: Receives one-line warnings (default: print to stderr).
@@ -120,14 +126,17 @@ def run_study(
         if robot.name in PAPER_FRAME:
             paper_ws = sample_workspace(robot, samples, seed=seed, frame=PAPER_FRAME[robot.name])
             files.append(plot_frame_comparison(robot, ws, paper_ws, folder / "paper_frame.png"))
+        env = ws.envelope()
+        files.append(env.save(folder / "envelope.stl"))
+        files += draw_datasheet(robot, ws, folder, env)
         times["plots"] = time.perf_counter() - t
         bar.update()
         t = time.perf_counter()
         if render_problem is None:
             try:
-                files += render_views(robot, ws, folder, size=render_size)
+                files += render_views(robot, ws, folder, size=render_size, envelope=None if dots else env)
                 if animation:
-                    files.append(render_animation(robot, ws, folder / "animation.gif", seed=seed))
+                    files.append(render_animation(robot, ws, folder / animation_name(), seed=seed))
             except RenderError as exc:
                 render_problem = str(exc)
                 warn(f"{render_problem} (plots, metrics and the report are still written)")
@@ -142,7 +151,8 @@ def run_study(
                 files.append(render_dexterity(robot, dmap, folder / "render_dexterity.png", size=render_size))
         times["dexterity"] = time.perf_counter() - t
         bar.update()
-        metrics = {**ws.metrics(), **_claim_fields(robot, ws)}
+        metrics = {**ws.metrics(), **_claim_fields(robot, ws), "envelope": env.metrics(),
+                   "datasheet_mm": dimensions(robot, ws)}  # fmt: skip
         if dmap is not None:
             metrics["dexterity"] = dmap.metrics()
         if paper_ws is not None:
@@ -154,7 +164,7 @@ def run_study(
         files.append(atomic_write_text(folder / "crosscheck.json", json.dumps(check.to_dict(), indent=2) + "\n"))
         bar.update()
         bar.close()
-        results.append(RobotResult(robot, ws, check, paper_ws, dmap, files, render_problem, times))
+        results.append(RobotResult(robot, ws, check, paper_ws, dmap, env, files, render_problem, times))
     report = atomic_write_text(out / "report.md", format_report(results, samples=samples, seed=seed))
     return StudyResult(out, results, report)
 
