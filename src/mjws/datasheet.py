@@ -62,15 +62,23 @@ def dimensions(robot: Robot, ws: Workspace) -> dict[str, float]:
         top, bottom = ws.bbox_max_m[2], ws.bbox_min_m[2]
     else:  # pragma: no cover - every bundled arm turns joint 1 about z
         top, bottom = float(along.max()), float(along.min())
-    lo, hi = robot.limits[0]
     return {
         "shoulder_reach_mm": 1000.0 * (ws.shoulder_reach_m if ws.shoulder_reach_m is not None else ws.max_reach_m),
         "above_shoulder_mm": 1000.0 * (top - float(shoulder @ a)),
         "below_shoulder_mm": 1000.0 * (float(shoulder @ a) - bottom),
         "horizontal_reach_mm": 1000.0 * (ws.horizontal_reach_m if ws.horizontal_reach_m is not None else 0.0),
         "dead_zone_radius_mm": 1000.0 * float(radial.min()) if len(radial) else 0.0,
-        "joint1_range_deg": math.degrees(hi - lo),
+        "joint1_range_deg": math.degrees(_joint1_range(robot)),
     }
+
+
+def _joint1_range(robot: Robot) -> float:
+    """The width [rad] of joint 1's range (0 where it is locked, as in the paper's 6-DOF WAM)."""
+    row = robot.joint_rows[0]
+    if row not in robot.free:
+        return 0.0
+    lo, hi = robot.joints[row].limits
+    return hi - lo
 
 
 def _dim(ax: Axes, p0: ArrayF, p1: ArrayF, label: str, offset: tuple[float, float] = (0.0, 0.0)) -> None:
@@ -141,18 +149,22 @@ def _top(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float]) -> 
     else:
         ax.text(cx, cy - 0.08 * rh, "no dead zone about joint 1's axis", color=_DIM, fontsize=8, ha="center")
     # Joint 1's range: the azimuths of the arm at home turned to each limit.
-    j1 = robot.joints[robot.free[0]]
     home_az = math.atan2(float(e1[1]), float(e1[0]))
-    q0 = robot.home[0]
-    lo, hi = robot.limits[0]
-    if dims["joint1_range_deg"] < 359.999:
-        ends = [home_az + j1.direction * (lim - q0) for lim in (lo, hi)]
+    row = robot.joint_rows[0]
+    width = dims["joint1_range_deg"]
+    if width == 0.0:
+        ax.plot([cx, cx + 1.1 * rh * math.cos(home_az)], [cy, cy + 1.1 * rh * math.sin(home_az)], color=_DIM, lw=1.0)
+        ax.text(cx, cy + 1.05 * rh, "joint 1 locked", color=_DIM, fontsize=9, ha="center")
+    elif width < 359.999:
+        j1 = robot.joints[row]
+        q0 = robot.home[robot.free.index(row)]
+        ends = [home_az + j1.direction * (lim - q0) for lim in j1.limits]
         for az in ends:
             ax.plot([cx, cx + 1.1 * rh * math.cos(az)], [cy, cy + 1.1 * rh * math.sin(az)], color=_DIM, lw=1.0)
         start, stop = sorted(math.degrees(e) for e in ends)
         ax.add_patch(Arc((cx, cy), 0.6 * rh, 0.6 * rh, theta1=start, theta2=stop, color=_DIM, lw=1.2))
         mid = math.radians((start + stop) / 2)
-        label = f"joint 1: {dims['joint1_range_deg']:.0f}°"
+        label = f"joint 1: {width:.0f}°"
         x, y = cx + 0.45 * rh * math.cos(mid + 0.5), cy + 0.45 * rh * math.sin(mid + 0.5)
         ax.text(x, y, label, color=_DIM, fontsize=9, ha="center", va="center",
                 bbox={"facecolor": "white", "edgecolor": "none", "pad": 1.0})  # fmt: skip
