@@ -12,7 +12,7 @@ export MPLBACKEND ?= Agg
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test,video]'
+	$(BIN)/python -m pip install --quiet -e '.[test,video,dask]'
 	touch $(STAMP)
 
 study: $(STAMP)

@@ -10,7 +10,8 @@ import json
 import math
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -113,9 +114,32 @@ def progress_bar(desc: str) -> tuple[Any, Callable[[int, int | None], None]]:
     return bar, update
 
 
+@contextmanager
+def _client(scheduler: str | None) -> Iterator[Any]:
+    """The Dask client of ``--scheduler`` (None without one), closed (with its local cluster) after."""
+    if scheduler is None:
+        yield None
+        return
+    from mjws.cluster import connect
+
+    client = connect(scheduler)
+    try:
+        yield client
+    finally:
+        cluster = client.cluster if scheduler.startswith("local:") else None
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
 def cmd_workspace(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot)
     bar, update = progress_bar(f"{robot.name} workspace")
+    with _client(args.scheduler) as client:
+        return _workspace(args, robot, bar, update, client)
+
+
+def _workspace(args: argparse.Namespace, robot: Robot, bar: Any, update: Any, client: Any) -> int:
     try:
         ws = sample_workspace(
             robot,
@@ -127,6 +151,7 @@ def cmd_workspace(args: argparse.Namespace) -> int:
             method=args.method,
             collisions=args.collisions,
             progress=update,
+            client=client,
         )
     finally:
         bar.close()
@@ -247,8 +272,9 @@ def cmd_dexterity(args: argparse.Namespace) -> int:
         _check_writable(Path(args.output))
     bar, update = progress_bar(f"{robot.name} dexterity map")
     try:
-        m = dexterity_map(robot, args.samples, voxel=args.voxel, directions=args.directions, rolls=args.rolls,
-                          seed=args.seed, frame=args.frame, progress=update)  # fmt: skip
+        with _client(args.scheduler) as client:
+            m = dexterity_map(robot, args.samples, voxel=args.voxel, directions=args.directions, rolls=args.rolls,
+                              seed=args.seed, frame=args.frame, progress=update, client=client)  # fmt: skip
     finally:
         bar.close()
     if args.output:

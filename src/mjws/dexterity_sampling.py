@@ -10,7 +10,7 @@ import time
 from collections.abc import Callable
 from functools import partial
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -29,7 +29,7 @@ from mjws.orientation_bins import orientation_bins
 if TYPE_CHECKING:
     from mjws.robot import Robot
 
-__all__ = ["COND_EVERY", "dexterity_map"]
+__all__ = ["COND_EVERY", "dexterity_map", "run_dexterity_kernel"]
 
 _CALL = 1 << 22
 #: The inverse condition number (an eigen-solve, ~20× a sample's other work) is taken from the samples
@@ -49,6 +49,7 @@ def dexterity_map(
     tol: float = 0.01,
     max_samples: int = 1 << 30,
     progress: Callable[[int, int | None], None] | None = None,
+    client: Any = None,
 ) -> DexterityMap:
     """Samples ``robot``'s dexterity map (see :mod:`mjws.dexterity`).
 
@@ -65,6 +66,8 @@ def dexterity_map(
         max_samples: Upper bound for ``samples=None``.
         progress: Called as ``progress(drawn, target)`` after each kernel call (``target`` None while
             the stopping rule decides).
+        client: A ``dask.distributed`` client: the samples run as chunks on its workers
+            (:mod:`mjws.cluster`); the map is bit-identical to a local run.
     """
     for name, value, low in (("directions", directions, 1), ("rolls", rolls, 1)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
@@ -97,13 +100,13 @@ def dexterity_map(
             f"({threads} threads × {size} cells × {nw * 8 + 44} B); more than {MAX_MAP_BYTES / 2**30:.0f} GiB: "
             "use a larger voxel, fewer directions or rolls, or fewer threads (MJWS_NUM_THREADS)"
         )
-    kernel = robot_kernel(robot, f"dx-{layout}", frame, partial(dexterity_source, layout=layout), attr="dx")
+    kind = f"dx-{layout}"
     acc = [_Cells(size, nw) for _ in range(threads)]
-    inv_len = 1.0 / robot.reach_bound()
-    key = np.uint64(streams.splitmix_key(seed))
     lo, hi = robot.limits.T
-    args = (np.ascontiguousarray(lo), np.ascontiguousarray(hi - lo), origin, 1.0 / voxel, *shape, nw,
-            part.bands, part.counts, part.offsets, part.rolls)  # fmt: skip
+    args = (np.uint64(streams.splitmix_key(seed)), np.ascontiguousarray(lo), np.ascontiguousarray(hi - lo), origin,
+            1.0 / voxel, *shape, nw, part.bands, part.counts, part.offsets, part.rolls, sweep.axis,
+            1.0 / robot.reach_bound())  # fmt: skip
+    kernel = _kernel(robot, kind, frame, layout)
     drawn = 0
     target = samples
 
@@ -111,18 +114,12 @@ def dexterity_map(
         nonlocal drawn
         while n > 0:
             step = min(n, _CALL)
-            per = -(-step // threads)
-            spans = [(drawn + t * per, min(drawn + step, drawn + (t + 1) * per)) for t in range(threads)]
+            if client is not None:
+                from mjws.cluster import dexterity_on_cluster
 
-            def work(a: int, b: int, spans: list[tuple[int, int]] = spans) -> None:
-                for t in range(a, b):
-                    s0, s1 = spans[t]
-                    if s1 > s0:
-                        c = acc[t]
-                        kernel(key, s0, s1, *args, c.bits, c.hits, sweep.axis, inv_len, c.wmax, c.wsum,
-                               COND_EVERY, c.kmax, c.ksum, c.kcnt)  # fmt: skip
-
-            run_chunks(work, threads, align=1, min_chunk=1)
+                dexterity_on_cluster(client, robot, kind, frame, layout, size, nw, drawn, drawn + step, args, acc[0])
+            else:
+                _threads(kernel, drawn, drawn + step, args, acc)
             drawn += step
             n -= step
             if progress is not None:
@@ -174,6 +171,38 @@ def dexterity_map(
         cond_mean=_mean(total.ksum, total.kcnt).reshape(shape),
         frame=frame,
     )
+
+
+def _kernel(robot: Robot, kind: str, frame: int | None, layout: str) -> Callable[..., None]:
+    return robot_kernel(robot, kind, frame, partial(dexterity_source, layout=layout), attr="dx")
+
+
+def _threads(kernel: Callable[..., None], start: int, stop: int, args: tuple[Any, ...], acc: list[_Cells]) -> None:
+    """Samples ``start … stop − 1`` over the threads, thread t into ``acc[t]``."""
+    threads = len(acc)
+    per = -(-(stop - start) // threads)
+    spans = [(start + t * per, min(stop, start + (t + 1) * per)) for t in range(threads)]
+    key, rest, axis, inv_len = args[0], args[1:-2], args[-2], args[-1]
+
+    def work(a: int, b: int) -> None:
+        for t in range(a, b):
+            s0, s1 = spans[t]
+            if s1 > s0:
+                c = acc[t]
+                kernel(key, s0, s1, *rest, c.bits, c.hits, axis, inv_len, c.wmax, c.wsum, COND_EVERY, c.kmax,
+                       c.ksum, c.kcnt)  # fmt: skip
+
+    run_chunks(work, threads, align=1, min_chunk=1)
+
+
+def run_dexterity_kernel(robot: Robot, kind: str, frame: int | None, layout: str, size: int, nw: int, start: int,
+                         stop: int, args: tuple[Any, ...]) -> _Cells:  # fmt: skip
+    """Samples ``start … stop − 1`` into fresh accumulators (a cluster worker's chunk), merged over threads."""
+    acc = [_Cells(size, nw) for _ in range(num_threads())]
+    _threads(_kernel(robot, kind, frame, layout), start, stop, args, acc)
+    for c in acc[1:]:
+        acc[0].merge(c)
+    return acc[0]
 
 
 def _mean(fixed: npt.NDArray[np.int64], count: npt.NDArray[np.uint32]) -> npt.NDArray[np.float64]:

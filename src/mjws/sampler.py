@@ -8,7 +8,7 @@ summed at the end); every sample's joint values depend only on (seed, index)
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -23,7 +23,7 @@ from mjws.sampling_kernel import WS_STATS, workspace_source
 if TYPE_CHECKING:
     from mjws.robot import Robot
 
-__all__ = ["CALL", "Sampler"]
+__all__ = ["CALL", "Sampler", "merge_cells"]
 
 CALL = 1 << 22  # samples per kernel call (progress granularity)
 _ARRAYS = ("cells", "ext")  # the sweep cells, in the kernel's order
@@ -32,9 +32,11 @@ _ARRAYS = ("cells", "ext")  # the sweep cells, in the kernel's order
 class Sampler:
     """Draws samples ``0, 1, 2, …`` of one seed's streams into a voxel grid, in order."""
 
-    def __init__(self, robot: Robot, frame: int | None, seed: int, voxel: float) -> None:
+    def __init__(self, robot: Robot, frame: int | None, seed: int, voxel: float, client: Any = None) -> None:
         self.robot = robot
         self.frame = frame
+        self.seed = seed
+        self.client = client  # a dask.distributed Client: each draw runs as chunks on its workers
         self.key = np.uint64(streams.splitmix_key(seed))
         self.key_perturb = np.uint64(streams.perturb_key(seed))
         self.shifts = np.array(streams.kronecker_shifts(seed, robot.dof), dtype=np.uint64)
@@ -78,8 +80,22 @@ class Sampler:
             self.robot, f"ws_{method}", self.frame, lambda r, f: workspace_source(r, f, method, joint), "ws"
         )
 
-    def draw(self, n: int, method: str = "uniform", *, capture: bool = False, seeds: ArrayF | None = None) -> None:
-        """Draws the next ``n`` samples (indices ``drawn … drawn + n - 1``)."""
+    def draw(
+        self,
+        n: int,
+        method: str = "uniform",
+        *,
+        capture: bool = False,
+        seeds: ArrayF | None = None,
+        prev: ArrayU32 | None = None,
+    ) -> None:
+        """Draws the next ``n`` samples (indices ``drawn … drawn + n - 1``); ``prev``: the counts the capture
+        rule reads (default: this sampler's own; a worker's chunk gets the client's)."""
+        if self.client is not None:
+            from mjws.cluster import draw_on_cluster
+
+            draw_on_cluster(self, n, method, capture=capture, seeds=seeds)
+            return
         kernel = self._kernel(method)
         start, stop = self.drawn, self.drawn + n
         per = -(-(stop - start) // self.threads)
@@ -88,7 +104,10 @@ class Sampler:
         stats = np.zeros((self.threads, WS_STATS + dof))
         seed_arr = np.ascontiguousarray(seeds.reshape(-1) if seeds is not None else np.zeros(dof))
         nseeds = max(1, len(seed_arr) // dof)
-        prev = self.counts() if capture else self.no_prev
+        if not capture:
+            prev = self.no_prev
+        elif prev is None:
+            prev = self.counts()
         capmax = min(per, prev.size) if capture else 0
         cap_v = np.zeros((self.threads, max(capmax, 1)), dtype=np.int64)
         cap_q = np.zeros((self.threads, max(capmax, 1) * dof))
@@ -115,16 +134,9 @@ class Sampler:
 
         run_chunks(work_range, self.threads, align=1, min_chunk=1)
         for t in range(self.threads):
-            if spans[t][1] <= spans[t][0]:
-                continue
-            r2, idx = float(stats[t, 0]), int(stats[t, 1])
-            # Ties go to the lower index, so the winner does not depend on the split.
-            if r2 > self.best[0] or (r2 == self.best[0] and idx < self.best[1]):
-                self.best = (r2, idx)
-                self.best_q = stats[t, WS_STATS:].copy()
-            self.mn = np.minimum(self.mn, stats[t, 2:5])
-            self.mx = np.maximum(self.mx, stats[t, 5:8])
-            self.reach2 = np.maximum(self.reach2, stats[t, 10:14])
+            if spans[t][1] > spans[t][0]:
+                self.merge_stats((float(stats[t, 0]), int(stats[t, 1])), stats[t, WS_STATS:], stats[t, 2:5],
+                                 stats[t, 5:8], stats[t, 10:14])  # fmt: skip
         if capture:
             # Thread t's captures are in index order and its span precedes thread t+1's:
             # concatenated, they are in global index order whatever the thread count.
@@ -133,6 +145,16 @@ class Sampler:
             new_q = np.concatenate([cap_q[t, : counts[t] * dof].reshape(-1, dof) for t in range(self.threads)])
             self.captures.append((new_v, new_q))
         self.drawn = stop
+
+    def merge_stats(self, best: tuple[float, int], best_q: ArrayF, mn: ArrayF, mx: ArrayF, reach2: ArrayF) -> None:
+        """Takes in another part's farthest sample, bounds and reaches (order-free: ties go to the lower index,
+        so the winner does not depend on the split)."""
+        if best[1] >= 0 and (best[0] > self.best[0] or (best[0] == self.best[0] and best[1] < self.best[1])):
+            self.best = best
+            self.best_q = np.asarray(best_q, dtype=np.float64).copy()
+        self.mn = np.minimum(self.mn, mn)
+        self.mx = np.maximum(self.mx, mx)
+        self.reach2 = np.maximum(self.reach2, reach2)
 
     def run(
         self,
@@ -173,14 +195,16 @@ class Sampler:
         self.captures = [(seen_v[keep], seen_q[keep])]
         return seen_q[keep]
 
-    def sweep_cells(self) -> dict[str, npt.NDArray]:
-        """The sweep cells of everything drawn so far, merged over the threads (or, min, max)."""
+    def raw_cells(self) -> dict[str, npt.NDArray]:
+        """The threads' sweep cells merged (or, min, max), in the kernel's layout."""
         out = {k: v.copy() for k, v in self.cells[0].items()}
         for other in self.cells[1:]:
-            out["cells"] |= other["cells"]
-            mine, theirs = out["ext"].reshape(-1, 2), other["ext"].reshape(-1, 2)
-            np.minimum(mine[..., 0], theirs[..., 0], out=mine[..., 0])
-            np.maximum(mine[..., 1], theirs[..., 1], out=mine[..., 1])
+            merge_cells(out, other)
+        return out
+
+    def sweep_cells(self) -> dict[str, npt.NDArray]:
+        """The sweep cells of everything drawn so far, merged over the threads (or, min, max)."""
+        out = self.raw_cells()
         n = self.sweep.cells
         if self.sweep.mode == 0:
             return {}
@@ -195,3 +219,11 @@ class Sampler:
         for g in self.grids[1:]:
             total += g
         return total
+
+
+def merge_cells(into: dict[str, npt.NDArray], other: dict[str, npt.NDArray]) -> None:
+    """Merges ``other``'s raw sweep cells into ``into``: marks or, angle/extent minima and maxima."""
+    into["cells"] |= other["cells"]
+    mine, theirs = into["ext"].reshape(-1, 2), other["ext"].reshape(-1, 2)
+    np.minimum(mine[..., 0], theirs[..., 0], out=mine[..., 0])
+    np.maximum(mine[..., 1], theirs[..., 1], out=mine[..., 1])

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -56,6 +57,7 @@ def sample_workspace(
     collisions: bool = False,
     collision_samples: int = 1_000_000,
     progress: Callable[[int, int | None], None] | None = None,
+    client: Any = None,
 ) -> Workspace:
     """Samples the reachable workspace of ``robot``'s tool (or DH ``frame``).
 
@@ -79,6 +81,8 @@ def sample_workspace(
             (``collision_samples`` configurations, see :func:`mjws.collisions.collision_free`).
         collision_samples: Configurations checked for contacts when ``collisions``.
         progress: Called as ``progress(drawn, target)`` after each kernel call.
+        client: A ``dask.distributed`` client: every draw runs as chunks on its workers
+            (:mod:`mjws.cluster`), the stopping rule here; bit-identical to a local run.
 
     Returns:
         The :class:`Workspace`.
@@ -87,7 +91,7 @@ def sample_workspace(
     t0 = time.perf_counter()
     target = samples
     npts = min(points, samples) if samples is not None else points
-    sampler = Sampler(robot, frame, seed, voxel)
+    sampler = Sampler(robot, frame, seed, voxel, client)
     history: list[tuple[int, float]] = []
     converged = False
     est: float | None = None
@@ -137,7 +141,7 @@ def sample_workspace(
     best_q = sampler.best_q
     baseline = None
     if samples is not None and method != "uniform" and samples <= 100_000_000:
-        plain = Sampler(robot, frame, seed, voxel)
+        plain = Sampler(robot, frame, seed, voxel, client)
         plain.run(samples)
         baseline = plain.volume()
     collision_info = None
