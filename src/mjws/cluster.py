@@ -14,19 +14,14 @@ processes; any other string is a scheduler address (``tcp://host:8786``).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
-
-import numpy as np
+from collections.abc import Callable
+from typing import Any, TypeVar
 
 from mjws.errors import ArgumentError
 
-if TYPE_CHECKING:
-    from mjws._types import ArrayF
-    from mjws.dexterity_cells import Cells
-    from mjws.robot import Robot
-    from mjws.sampler import Sampler
+__all__ = ["CHUNK", "chunks", "connect", "map_chunks"]
 
-__all__ = ["CHUNK", "chunks", "connect", "dexterity_on_cluster", "draw_on_cluster"]
+T = TypeVar("T")
 
 CHUNK = 1 << 22  # samples per task: ~0.1 s of a worker's kernel, large against Dask's ~1 ms per task
 
@@ -57,56 +52,10 @@ def chunks(start: int, stop: int, size: int | None = None) -> list[tuple[int, in
     return [(a, min(a + step, stop)) for a in range(start, stop, step)]
 
 
-def _ws_chunk(robot: Robot, frame: int | None, seed: int, voxel: float, method: str, a: int, b: int,
-              capture: bool, seeds: ArrayF | None, prev: Any) -> dict[str, Any]:  # fmt: skip
-    """On a worker: samples ``a … b − 1`` into a fresh sampler; its accumulators."""
-    from mjws.sampler import Sampler
-
-    s = Sampler(robot, frame, seed, voxel)
-    s.drawn = a
-    s.draw(b - a, method, capture=capture, seeds=seeds, prev=prev)
-    return {"grid": s.counts(), "best": s.best, "best_q": s.best_q, "mn": s.mn, "mx": s.mx, "reach2": s.reach2,
-            "cells": s.raw_cells(), "captures": s.captures[-1] if capture else None}  # fmt: skip
-
-
-def draw_on_cluster(
-    sampler: Sampler, n: int, method: str, *, capture: bool = False, seeds: ArrayF | None = None
-) -> None:
-    """:meth:`Sampler.draw` on the sampler's Dask client: chunks on the workers, merged in order."""
-    from mjws.sampler import merge_cells
-
-    client = sampler.client
-    start, stop = sampler.drawn, sampler.drawn + n
-    prev = client.scatter(sampler.counts(), broadcast=True, hash=False) if capture else None
-    robot = client.scatter(sampler.robot, broadcast=True, hash=False)
-    seeds_f = client.scatter(seeds, broadcast=True, hash=False) if seeds is not None else None
-    futures = [client.submit(_ws_chunk, robot, sampler.frame, sampler.seed, sampler.voxel, method, a, b, capture,
-                             seeds_f, prev, pure=False) for a, b in chunks(start, stop)]  # fmt: skip
-    new_v, new_q = [], []
-    for part in client.gather(futures):  # in submission order: the counter order
-        sampler.grids[0] += part["grid"]
-        sampler.merge_stats(part["best"], part["best_q"], part["mn"], part["mx"], part["reach2"])
-        merge_cells(sampler.cells[0], part["cells"])
-        if capture:
-            new_v.append(part["captures"][0])
-            new_q.append(part["captures"][1])
-    if capture:
-        sampler.captures.append((np.concatenate(new_v), np.concatenate(new_q)))
-    sampler.drawn = stop
-
-
-def _dx_chunk(robot: Robot, kind: str, frame: int | None, layout: str, size: int, nw: int, a: int, b: int,
-              args: tuple[Any, ...]) -> Cells:  # fmt: skip
-    from mjws.dexterity_sampling import run_dexterity_kernel
-
-    return run_dexterity_kernel(robot, kind, frame, layout, size, nw, a, b, args)
-
-
-def dexterity_on_cluster(client: Any, robot: Robot, kind: str, frame: int | None, layout: str, size: int, nw: int,
-                         start: int, stop: int, args: tuple[Any, ...], into: Cells) -> None:  # fmt: skip
-    """Samples ``start … stop − 1`` of a dexterity map on the workers and merges them into ``into``."""
-    robot_f = client.scatter(robot, broadcast=True, hash=False)
-    futures = [client.submit(_dx_chunk, robot_f, kind, frame, layout, size, nw, a, b, args, pure=False)
-               for a, b in chunks(start, stop)]  # fmt: skip
-    for part in client.gather(futures):
-        into.merge(part)
+def map_chunks(client: Any, fn: Callable[..., T], start: int, stop: int, *shared: Any) -> list[T]:
+    """``fn(a, b, *shared)`` for each chunk ``[a, b)`` of ``[start, stop)`` on the client's workers; the results
+    in chunk order. ``shared`` is sent to every worker once (scattered without hashing, so that a later call
+    with equal data never shares a key the scheduler is releasing)."""
+    futures = [client.scatter(x, broadcast=True, hash=False) if x is not None else None for x in shared]
+    tasks = [client.submit(fn, a, b, *futures, pure=False) for a, b in chunks(start, stop)]
+    return list(client.gather(tasks))

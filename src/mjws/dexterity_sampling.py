@@ -115,9 +115,11 @@ def dexterity_map(
         while n > 0:
             step = min(n, _CALL)
             if client is not None:
-                from mjws.cluster import dexterity_on_cluster
+                from mjws.cluster import map_chunks
 
-                dexterity_on_cluster(client, robot, kind, frame, layout, size, nw, drawn, drawn + step, args, acc[0])
+                for part in map_chunks(client, run_dexterity_kernel, drawn, drawn + step, robot,
+                                       (kind, frame, layout, size, nw), args):  # fmt: skip
+                    acc[0].merge(part)
             else:
                 _threads(kernel, drawn, drawn + step, args, acc)
             drawn += step
@@ -195,9 +197,10 @@ def _threads(kernel: Callable[..., None], start: int, stop: int, args: tuple[Any
     run_chunks(work, threads, align=1, min_chunk=1)
 
 
-def run_dexterity_kernel(robot: Robot, kind: str, frame: int | None, layout: str, size: int, nw: int, start: int,
-                         stop: int, args: tuple[Any, ...]) -> _Cells:  # fmt: skip
-    """Samples ``start … stop − 1`` into fresh accumulators (a cluster worker's chunk), merged over threads."""
+def run_dexterity_kernel(start: int, stop: int, robot: Robot, how: tuple[Any, ...], args: tuple[Any, ...]) -> _Cells:
+    """Samples ``start … stop − 1`` into fresh accumulators (a cluster worker's chunk), merged over threads;
+    ``how`` = (kernel kind, frame, layout, cells, words per cell)."""
+    kind, frame, layout, size, nw = how
     acc = [_Cells(size, nw) for _ in range(num_threads())]
     _threads(_kernel(robot, kind, frame, layout), start, stop, args, acc)
     for c in acc[1:]:

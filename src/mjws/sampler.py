@@ -92,9 +92,7 @@ class Sampler:
         """Draws the next ``n`` samples (indices ``drawn … drawn + n - 1``); ``prev``: the counts the capture
         rule reads (default: this sampler's own; a worker's chunk gets the client's)."""
         if self.client is not None:
-            from mjws.cluster import draw_on_cluster
-
-            draw_on_cluster(self, n, method, capture=capture, seeds=seeds)
+            self._draw_on_cluster(n, method, capture, seeds)
             return
         kernel = self._kernel(method)
         start, stop = self.drawn, self.drawn + n
@@ -144,6 +142,26 @@ class Sampler:
             new_v = np.concatenate([cap_v[t, : counts[t]] for t in range(self.threads)])
             new_q = np.concatenate([cap_q[t, : counts[t] * dof].reshape(-1, dof) for t in range(self.threads)])
             self.captures.append((new_v, new_q))
+        self.drawn = stop
+
+    def _draw_on_cluster(self, n: int, method: str, capture: bool, seeds: ArrayF | None) -> None:
+        """:meth:`draw` as chunks on the Dask client's workers (:mod:`mjws.cluster`), merged in counter order."""
+        from mjws.cluster import map_chunks
+
+        start, stop = self.drawn, self.drawn + n
+        prev = self.counts() if capture else None
+        parts = map_chunks(self.client, _chunk, start, stop, self.robot, (self.frame, self.seed, self.voxel, method,
+                           capture), seeds, prev)  # fmt: skip
+        new_v, new_q = [], []
+        for part in parts:
+            self.grids[0] += part["grid"]
+            self.merge_stats(part["best"], part["best_q"], part["mn"], part["mx"], part["reach2"])
+            merge_cells(self.cells[0], part["cells"])
+            if capture:
+                new_v.append(part["captures"][0])
+                new_q.append(part["captures"][1])
+        if capture:
+            self.captures.append((np.concatenate(new_v), np.concatenate(new_q)))
         self.drawn = stop
 
     def merge_stats(self, best: tuple[float, int], best_q: ArrayF, mn: ArrayF, mx: ArrayF, reach2: ArrayF) -> None:
@@ -227,3 +245,13 @@ def merge_cells(into: dict[str, npt.NDArray], other: dict[str, npt.NDArray]) -> 
     mine, theirs = into["ext"].reshape(-1, 2), other["ext"].reshape(-1, 2)
     np.minimum(mine[..., 0], theirs[..., 0], out=mine[..., 0])
     np.maximum(mine[..., 1], theirs[..., 1], out=mine[..., 1])
+
+
+def _chunk(a: int, b: int, robot: Robot, how: tuple[Any, ...], seeds: ArrayF | None, prev: ArrayU32 | None) -> dict:
+    """On a cluster worker: samples ``a … b − 1`` into a fresh sampler; its accumulators."""
+    frame, seed, voxel, method, capture = how
+    s = Sampler(robot, frame, seed, voxel)
+    s.drawn = a
+    s.draw(b - a, method, capture=capture, seeds=seeds, prev=prev)
+    return {"grid": s.counts(), "best": s.best, "best_q": s.best_q, "mn": s.mn, "mx": s.mx, "reach2": s.reach2,
+            "cells": s.raw_cells(), "captures": s.captures[-1] if capture else None}  # fmt: skip
