@@ -15,6 +15,7 @@ from mjws import streams
 from mjws.codegen import Lin, chain_code
 from mjws.kernels import header, indent
 from mjws.references import references
+from mjws.vecmath import ATAN_CONSTANTS, atan2_lines
 
 if TYPE_CHECKING:
     from mjws.robot import Robot
@@ -28,28 +29,36 @@ WS_STATS = 14
 
 
 # The sweep cells (mode 1: full turn; 2: partial turn, angle bins; 3: slide, extent along the axis).
+_SWEEP_COORDS = [  # first loop (vectorised): the point in the sweep joint's axis coordinates
+    "sw_x = rr_p0 - axis[0]",
+    "sw_y = rr_p1 - axis[1]",
+    "sw_z = rr_p2 - axis[2]",
+    "sw_zeta = sw_x * axis[3] + sw_y * axis[4] + sw_z * axis[5]",
+    "sw_u = sw_x * axis[6] + sw_y * axis[7] + sw_z * axis[8]",
+    "sw_w = sw_x * axis[9] + sw_y * axis[10] + sw_z * axis[11]",
+    "sw_rho = math.sqrt(sw_u * sw_u + sw_w * sw_w)",
+    *atan2_lines("sw_w", "sw_u", "sw_phi"),
+]
+_SW = ("sw_zeta", "sw_u", "sw_w", "sw_rho", "sw_phi")  # rows 5–9 of the per-sample scratch ``rs``
+
+# The sweep cells (mode 1: full turn; 2: partial turn, angle bins; 3: slide, extent along the axis).
 _SWEEP = [
-    "ex = x - axis[0]",
-    "ey = y - axis[1]",
-    "ez = zz - axis[2]",
-    "zeta = ex * axis[3] + ey * axis[4] + ez * axis[5]",
-    "u = ex * axis[6] + ey * axis[7] + ez * axis[8]",
-    "w = ex * axis[9] + ey * axis[10] + ez * axis[11]",
+    *[f"{name} = rs[{(5 + r) * _B} + j]" for r, name in enumerate(_SW)],
     f"q0 = sdir * rs[{4 * _B} + j]",
     "if mode == 3:",
-    "    i1 = min(max(int((u - o1) * inv_c2), 0), n1 - 1)",
-    "    i2 = min(max(int((w - o2) * inv_c2), 0), n2 - 1)",
+    "    i1 = min(max(int((sw_u - o1) * inv_c2), 0), n1 - 1)",
+    "    i2 = min(max(int((sw_w - o2) * inv_c2), 0), n2 - 1)",
     "    cell = i1 * n2 + i2",
-    "    ext[2 * cell] = min(ext[2 * cell], zeta - q0)",
-    "    ext[2 * cell + 1] = max(ext[2 * cell + 1], zeta - q0)",
+    "    ext[2 * cell] = min(ext[2 * cell], sw_zeta - q0)",
+    "    ext[2 * cell + 1] = max(ext[2 * cell + 1], sw_zeta - q0)",
     "else:",
-    "    i1 = min(int(math.sqrt(u * u + w * w) * inv_c2), n1 - 1)",
-    "    i2 = min(max(int((zeta - o2) * inv_c2), 0), n2 - 1)",
+    "    i1 = min(int(sw_rho * inv_c2), n1 - 1)",
+    "    i2 = min(max(int((sw_zeta - o2) * inv_c2), 0), n2 - 1)",
     "    cell = i1 * n2 + i2",
     "    if mode == 1:",
     "        cells[cell] = 1",
     "    else:",
-    "        phi = math.atan2(w, u) - q0",
+    "        phi = sw_phi - q0",
     "        e = 2 * ncut * cell",  # per cut k: min and max of the angle measured from 2πk/ncut (float32)
     "        for k in range(ncut):",
     "            a = phi - k * (TWO_PI / ncut)",
@@ -162,18 +171,24 @@ def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", s
         body.append(f"ps[{r * B} + j] = rr_p{r}")
     for r, name in enumerate(("rr_s2", "rr_h2", "rr_w2", "rr_wh2", "qsw")):
         body.append(f"rs[{r * B} + j] = {name}")
+    if sweep >= 0:
+        body += _SWEEP_COORDS
+        body += [f"rs[{(5 + r) * B} + j] = {name}" for r, name in enumerate(_SW)]
     lines = [
         *header(),
         *streams.KERNEL_CONSTANTS,
+        *[f"{k} = {v!r}" for k, v in ATAN_CONSTANTS.items()],
         "SQRT6 = 6.0 ** 0.5",
         *[f"ALPHA{k} = np.uint64({a})" for k, a in enumerate(streams.kronecker_alphas(dof))],
         "",
-        "@numba.njit(nogil=True, cache=True, fastmath={'contract'}, boundscheck=False)",
+        # error_model="numpy": no zero check per division (the branch-free atan2 divides), so the first loop
+        # stays vectorised; every divisor is nonzero or guarded by a select.
+        "@numba.njit(nogil=True, cache=True, fastmath={'contract'}, boundscheck=False, error_model='numpy')",
         "def ws(key, shifts, seeds, nseeds, sig, start, stop, lo, span, origin, inv_voxel, nx, ny, nz,",
         "       grid, prev, center, stats, cap_v, cap_q, capmax, mark, call_id, mode, axis, c2, n1, n2, o1, o2,",
         "       sdir, ncut, cells, ext):",
         f"    ps = np.empty({3 * B})",
-        f"    rs = np.empty({5 * B})",
+        f"    rs = np.empty({10 * B})",
         f"    qs = np.empty({dof * B})",
         "    best = -1.0",
         "    best_i = -1",
