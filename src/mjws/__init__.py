@@ -9,7 +9,7 @@ from mjws.catalog import list_robots
 from mjws.crosscheck import CrosscheckReport, crosscheck
 from mjws.dexterity import DexterityMap
 from mjws.dexterity_sampling import dexterity_map
-from mjws.errors import ArgumentError, CheckError, MjwsError, RenderError, SpecError
+from mjws.errors import ArgumentError, ArgumentTypeError, CheckError, MjwsError, RenderError, SpecError
 from mjws.ik import IKResult, solve_ik
 from mjws.mjcf import build_mjcf, build_scene, compile_model, write_model_folder
 from mjws.robot import Joint, LinkDynamics, Robot
@@ -21,6 +21,7 @@ from mjws.workspace import Workspace
 
 __all__ = [
     "ArgumentError",
+    "ArgumentTypeError",
     "CheckError",
     "CrosscheckReport",
     "DexterityMap",

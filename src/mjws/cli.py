@@ -13,7 +13,8 @@ import math
 import os
 import sys
 import traceback
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from fractions import Fraction
 from typing import NoReturn
 
 # MuJoCo picks its GL backend at import time: mjws._gl (imported first by the package)
@@ -21,6 +22,7 @@ from typing import NoReturn
 from mjws import commands
 from mjws._version import __version__
 from mjws.errors import MjwsError
+from mjws.limits import MAX_CHECK_SAMPLES, MAX_SAMPLES, MAX_SEED, MAX_TARGETS
 
 __all__ = ["EXIT_BUG", "build_parser", "main"]
 
@@ -36,19 +38,53 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(f"{message} (see 'mjws {self.prog.split()[-1]} --help')" if " " in self.prog else message)
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(float(text)) if "e" in text.lower() else int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}") from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}")
+def _integer(text: str, what: str) -> int:
+    """An integer written as digits, or as ``1e6`` where that is exactly an integer (``1.5e0`` is not)."""
+    t = text.strip().replace("_", "")
+    if t.lstrip("+-").isdigit() and t.isascii():
+        return int(t)
+    if t.isascii() and "e" in t.lower():
+        mantissa, _, exponent = t.lower().partition("e")
+        try:
+            value = Fraction(mantissa) * Fraction(10) ** int(exponent)
+        except (ValueError, ZeroDivisionError, OverflowError):
+            value = None
+        if value is not None and value.denominator == 1 and int(exponent) <= 30:
+            return int(value)
+    raise argparse.ArgumentTypeError(f"must be {what}, got {text!r}")
+
+
+def _count(low: int, high: int) -> Callable[[str], int]:
+    """An integer option in ``[low, high]`` (the message states the range)."""
+    top = f"2**{high.bit_length() - 1}" if high > 1 << 30 and high & (high - 1) == 0 else str(high)
+    what = f"an integer in {low}..{top}"
+
+    def parse(text: str) -> int:
+        value = _integer(text, what)
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"must be {what}, got {text!r}")
+        return value
+
+    return parse
+
+
+_positive_int = _count(1, MAX_SAMPLES)
+
+
+def _seed(text: str) -> int:
+    value = _integer(text, "an integer in [0, 2**64)")
+    if not 0 <= value <= MAX_SEED:
+        raise argparse.ArgumentTypeError(f"must be an integer in [0, 2**64), got {text!r}")
     return value
+
+
+def _frame(text: str) -> int:
+    return _integer(text, "a DH frame number")
 
 
 def _positive_float(text: str) -> float:
     try:
-        value = float(text)
+        value = float(text) if text.strip().isascii() else math.nan
     except ValueError:
         raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}") from None
     if not (math.isfinite(value) and value > 0):
@@ -87,17 +123,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=commands.cmd_dh)
     p = add("check", "cross-check the MuJoCo model against the analytic FK (exit 1 on failure)")
     p.add_argument("robot", metavar="ROBOT|SPEC")
-    p.add_argument("--samples", type=_positive_int, default=10_000, help="static configurations (default 10000)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--targets", type=int, default=8, help="targets of the stepped check (0: skip)")
+    p.add_argument(
+        "--samples", type=_count(1, MAX_CHECK_SAMPLES), default=10_000, help="static configurations (default 10000)"
+    )
+    p.add_argument("--seed", type=_seed, default=0)
+    p.add_argument("--targets", type=_count(0, MAX_TARGETS), default=8, help="targets of the stepped check (0: skip)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.set_defaults(func=commands.cmd_check)
     p = add("workspace", "sample the reachable workspace: reach, volume, bounds")
     p.add_argument("robot", metavar="ROBOT|SPEC")
     p.add_argument("--samples", type=_positive_int, default=None, help="draw exactly N (default: until converged)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=_seed, default=0)
     p.add_argument("--voxel", type=_positive_float, default=0.02, metavar="M", help="voxel edge in metres (0.02)")
-    p.add_argument("--frame", type=int, default=None, metavar="K", help="DH frame K instead of the tool (5: the paper)")
+    p.add_argument(
+        "--frame", type=_frame, default=None, metavar="K", help="DH frame K instead of the tool (5: the paper)"
+    )
     p.add_argument("--tol", type=_positive_float, default=0.01, help="relative convergence tolerance (0.01)")
     p.add_argument(
         "--method", choices=("refine", "uniform", "kronecker"), default="refine", help="sampling method (refine)"
@@ -109,7 +149,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = add("study", "the whole study: models, cross-checks, workspaces, figures, report")
     p.add_argument("robots", nargs="*", metavar="ROBOT|SPEC", help="default: every bundled robot")
     p.add_argument("--samples", type=_positive_int, default=None, help="workspace samples (default: until converged)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=_seed, default=0)
     p.add_argument("--out", default="renders", metavar="DIR", help="output folder (renders/)")
     p.set_defaults(func=commands.cmd_study)
     p = add("dexterity", "the reachability map: orientations reached per cell, dexterous volume")
@@ -117,9 +157,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--voxel", type=_positive_float, default=0.05, metavar="M", help="cell edge in metres (0.05)")
     p.add_argument("--directions", type=_positive_int, default=200, metavar="K", help="approach-direction cells (200)")
     p.add_argument("--rolls", type=_positive_int, default=12, metavar="R", help="roll bins (12)")
-    p.add_argument("--frame", type=int, default=None, metavar="K", help="map DH frame K instead of the tool")
+    p.add_argument("--frame", type=_frame, default=None, metavar="K", help="map DH frame K instead of the tool")
     p.add_argument("--samples", type=_positive_int, default=None, help="draw exactly N (default: until converged)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=_seed, default=0)
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
     p.add_argument("-o", "--output", metavar="MAP.npz", help="save the map")
     p.add_argument("--plots", metavar="DIR", help="write the cross-sections and a MuJoCo render of the map")

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import math
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -29,11 +28,13 @@ import mujoco.batch
 import numpy as np
 
 from mjws._types import ArrayF
-from mjws.errors import ArgumentError, CheckError
+from mjws.errors import CheckError
 from mjws.jit import robot_kernel, run_chunks
 from mjws.kernels import crosscheck_source
+from mjws.limits import MAX_CHECK_SAMPLES, MAX_TARGETS, MAX_THREADS, check_count, check_int, check_positive, check_seed
 from mjws.mjcf import compile_model
 from mjws.robot import Robot
+from mjws.spec import as_robot
 from mjws.streams import random_configurations
 from mjws.transforms import rotation_angle_between
 
@@ -197,12 +198,12 @@ def crosscheck(
         ArgumentError: A bad argument.
         CheckError: ``model`` is not a model of ``robot`` (a site or joint missing, another ``nq``).
     """
-    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
-        raise ArgumentError(f"samples must be a positive integer, got {samples!r}")
-    if isinstance(stepped_targets, bool) or not isinstance(stepped_targets, (int, np.integer)) or stepped_targets < 0:
-        raise ArgumentError(f"stepped_targets must be an integer >= 0, got {stepped_targets!r}")
-    if not (math.isfinite(hold_s) and hold_s > 0):
-        raise ArgumentError(f"hold_s must be a positive number of seconds, got {hold_s!r}")
+    robot = as_robot(robot)
+    samples = check_count(samples, "samples", high=MAX_CHECK_SAMPLES)
+    stepped_targets = check_count(stepped_targets, "stepped_targets", low=0, high=MAX_TARGETS)
+    seed = check_seed(seed)
+    hold_s = check_positive(hold_s, "hold_s", high=60.0, unit="number of seconds")
+    check_int(nthread, "nthread", low=0, high=MAX_THREADS)
     scene = compile_model(robot) if model is None else model
     # The static part needs kinematics only: no contacts or constraints (twice as fast).
     kinematic = compile_model(robot, scene=False) if model is None else copy.copy(model)

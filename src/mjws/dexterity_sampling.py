@@ -24,7 +24,9 @@ from mjws.dexterity_kernel import dexterity_source
 from mjws.errors import ArgumentError
 from mjws.grid import grid_geometry
 from mjws.jit import num_threads, robot_kernel, run_chunks
+from mjws.limits import MAX_SAMPLES, check_count, check_int, check_memory, check_positive, check_seed
 from mjws.orientation_bins import orientation_bins
+from mjws.spec import as_robot
 
 if TYPE_CHECKING:
     from mjws.robot import Robot
@@ -66,13 +68,15 @@ def dexterity_map(
         progress: Called as ``progress(drawn, target)`` after each kernel call (``target`` None while
             the stopping rule decides).
     """
-    for name, value, low in (("directions", directions, 1), ("rolls", rolls, 1)):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-            raise ArgumentError(f"{name} must be an integer >= {low}, got {value!r}")
-    if samples is not None and (isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1):
-        raise ArgumentError(f"samples must be a positive integer or None, got {samples!r}")
-    if not (isinstance(voxel, (int, float)) and not isinstance(voxel, bool) and math.isfinite(voxel) and voxel > 0):
-        raise ArgumentError(f"voxel must be a positive length in metres, got {voxel!r}")
+    robot = as_robot(robot)
+    directions = check_int(directions, "directions", low=1, high=100_000)
+    rolls = check_int(rolls, "rolls", low=1, high=3600)
+    samples = None if samples is None else check_count(samples, "samples")
+    seed = check_seed(seed)
+    voxel = check_positive(voxel, "voxel", unit="length in metres")
+    max_samples = check_int(max_samples, "max_samples", low=1, high=MAX_SAMPLES)
+    if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not (math.isfinite(tol) and 0 < tol < 1):
+        raise ArgumentError(f"tol must be in (0, 1), got {tol!r}")
     robot.check_frame(frame)
     t0 = time.perf_counter()
     geo = grid_geometry(robot, voxel)
@@ -97,6 +101,11 @@ def dexterity_map(
             f"({threads} threads × {size} cells × {nw * 8 + 44} B); more than {MAX_MAP_BYTES / 2**30:.0f} GiB: "
             "use a larger voxel, fewer directions or rolls, or fewer threads (MJWS_NUM_THREADS)"
         )
+    check_memory(
+        need,
+        f"a {voxel:g} m map ({threads} threads × {size} cells × {nw * 8 + 44} B)",
+        "use a larger voxel, fewer directions or rolls, or fewer threads (MJWS_NUM_THREADS)",
+    )
     kernel = robot_kernel(robot, f"dx-{layout}", frame, partial(dexterity_source, layout=layout), attr="dx")
     acc = [_Cells(size, nw) for _ in range(threads)]
     inv_len = 1.0 / robot.reach_bound()

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["ArgumentError", "CheckError", "MjwsError", "RenderError", "SpecError"]
+__all__ = ["ArgumentError", "ArgumentTypeError", "CheckError", "MjwsError", "RenderError", "SpecError"]
 
 
 class MjwsError(Exception):
@@ -55,6 +55,13 @@ class ArgumentError(MjwsError, ValueError):
     """A bad argument to an mjws function or command (the message names the argument and what is allowed).
 
     A :class:`ValueError` too, so code written against the plain ``ValueError`` keeps working.
+    """
+
+
+class ArgumentTypeError(ArgumentError, TypeError):
+    """An argument of the wrong type (a float or a bool where an integer is needed, a list for an array).
+
+    Both an :class:`ArgumentError` and a :class:`TypeError`.
     """
 
 

@@ -8,7 +8,9 @@ recursive-descent grammar below and never evaluated by Python::
     unary  := ("+" | "-") unary | atom
     atom   := NUMBER | "pi" | "(" expr ")"
 
-Only numbers, ``pi``, the four operators and parentheses are accepted.
+Only ASCII numbers, ``pi``, the four operators and parentheses are accepted, at most
+:data:`~mjws.limits.MAX_EXPRESSION_DEPTH` parentheses deep and 256 characters long (a signed run of unary
+operators is read in a loop, so no input recurses without bound).
 """
 
 from __future__ import annotations
@@ -16,15 +18,21 @@ from __future__ import annotations
 import math
 import re
 
+from mjws.limits import MAX_EXPRESSION_DEPTH
+
 __all__ = ["parse_expression"]
 
-_TOKEN = re.compile(r"\s*(?:(\d+\.?\d*(?:[eE][+-]?\d+)?|\.\d+(?:[eE][+-]?\d+)?)|(pi)|([-+*/()]))")
+# ASCII only: Python's \d and float() would read "١" or "１" as 1.
+_TOKEN = re.compile(r"[ \t]*(?:([0-9]+\.?[0-9]*(?:[eE][+-]?[0-9]+)?|\.[0-9]+(?:[eE][+-]?[0-9]+)?)|(pi)|([-+*/()]))")
+MAX_CHARS = 256
 
 
 def _tokenize(text: str) -> list[str]:
     tokens: list[str] = []
     pos = 0
-    text = text.rstrip()
+    text = text.rstrip(" \t")
+    if len(text) > MAX_CHARS:
+        raise ValueError(f"longer than {MAX_CHARS} characters")
     while pos < len(text):
         m = _TOKEN.match(text, pos)
         if m is None or m.end() == pos:
@@ -39,6 +47,7 @@ class _Parser:
         self.text = text
         self.tokens = _tokenize(text)
         self.i = 0
+        self.depth = 0
 
     def peek(self) -> str | None:
         return self.tokens[self.i] if self.i < len(self.tokens) else None
@@ -72,25 +81,26 @@ class _Parser:
         return value
 
     def unary(self) -> float:
-        tok = self.peek()
-        if tok == "-":
-            self.take()
-            return -self.unary()
-        if tok == "+":
-            self.take()
-            return self.unary()
-        return self.atom()
+        sign = 1.0
+        while self.peek() in ("+", "-"):
+            if self.take() == "-":
+                sign = -sign
+        return sign * self.atom()
 
     def atom(self) -> float:
         tok = self.take()
         if tok == "pi":
             return math.pi
         if tok == "(":
+            self.depth += 1
+            if self.depth > MAX_EXPRESSION_DEPTH:
+                raise ValueError(f"parentheses nested deeper than {MAX_EXPRESSION_DEPTH}")
             value = self.expr()
+            self.depth -= 1
             if self.take() != ")":
                 raise ValueError(f"missing ')' in {self.text!r}")
             return value
-        if tok[0].isdigit() or tok[0] == ".":
+        if tok[0] in "0123456789.":
             return float(tok)
         raise ValueError(f"unexpected {tok!r} in {self.text!r}")
 

@@ -71,10 +71,14 @@ def number(value: Any, path: PathLike, joint: int | None, key: str, *, angle: bo
         raise SpecError("must be a number, got a boolean", path=path, joint=joint, key=key)
     example = '1.57, "pi/2", "-3*pi/4"' if angle else '0.5, "-(156.4+128.4)"'
     if isinstance(value, (int, float)):
-        try:
-            x = float(value)
-        except OverflowError:
-            raise SpecError(f"{value} is too large for a float", path=path, joint=joint, key=key) from None
+        if isinstance(value, int) and abs(value) > 10**20:  # 401 digits would not even print in one line
+            raise SpecError(
+                f"an integer of {len(str(abs(value)))} digits is beyond every bound; write a float",
+                path=path,
+                joint=joint,
+                key=key,
+            )
+        x = float(value)
     elif isinstance(value, str):
         if angle and "pi" in value and au == "deg":
             raise SpecError(

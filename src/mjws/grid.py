@@ -51,13 +51,23 @@ def grid_geometry(robot: Robot, voxel: float) -> GridGeometry:
         ArgumentError: The grid would have more than :data:`MAX_GRID_VOXELS` voxels (the message
             says which voxel size would fit).
     """
+    robot.check_extent()
     center = robot.base[:3, 3]
-    half = math.ceil(robot.reach_bound() / voxel) + 1
-    n = 2 * half
-    if n**3 > MAX_GRID_VOXELS:
+    reach = robot.reach_bound()
+    if isinstance(voxel, bool) or not (math.isfinite(voxel) and voxel > 0):
+        raise ArgumentError(f"voxel must be a positive length in metres, got {voxel!r}")
+    if voxel > reach:
         raise ArgumentError(
-            f"voxel {voxel} m needs a {n}^3 grid for a {robot.reach_bound():.3f} m reach: "
+            f"voxel {voxel:g} m is larger than the arm's reach bound ({reach:.4g} m): one voxel would hold the "
+            f"whole workspace; use a voxel <= {reach:.3g} m (e.g. {reach / 25:.2g} m)"
+        )
+    ratio = reach / voxel  # inf for a subnormal voxel: compared as a float before any integer is made
+    half = math.ceil(ratio) + 1 if ratio <= 1e6 else 0
+    n = 2 * half
+    if not ratio <= 1e6 or n**3 > MAX_GRID_VOXELS:
+        raise ArgumentError(
+            f"voxel {voxel:g} m needs a {f'{n}^3' if n else 'larger'} grid for a {reach:.3f} m reach: "
             f"more than {MAX_GRID_VOXELS:.0e} voxels; "
-            f"use a voxel >= {2.1 * robot.reach_bound() / MAX_GRID_VOXELS ** (1 / 3):.4f} m"
+            f"use a voxel >= {2.1 * reach / MAX_GRID_VOXELS ** (1 / 3):.4f} m"
         )
     return GridGeometry(center - half * voxel, (n, n, n), float(voxel))

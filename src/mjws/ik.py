@@ -21,6 +21,8 @@ import numpy.typing as npt
 
 from mjws._types import ArrayF
 from mjws.errors import ArgumentError
+from mjws.limits import check_int, check_positive, check_seed
+from mjws.spec import as_robot
 from mjws.streams import random_configurations
 
 if TYPE_CHECKING:
@@ -112,11 +114,9 @@ def _check(robot: Robot, T: npt.ArrayLike, pos_tol: float, rot_tol: float, resta
     if np.abs(R @ np.swapaxes(R, 1, 2) - np.eye(3)).max() > 1e-6:
         raise ArgumentError("T's rotation part must be orthonormal (within 1e-6)")
     for name, v in (("pos_tol", pos_tol), ("rot_tol", rot_tol)):
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-            raise ArgumentError(f"{name} must be a positive number, got {v!r}")
-    for name, n in (("restarts", restarts), ("max_iter", max_iter)):
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
-            raise ArgumentError(f"{name} must be an integer >= 0, got {n!r}")
+        check_positive(v, name)
+    check_int(restarts, "restarts", low=0, high=100_000)
+    check_int(max_iter, "max_iter", low=0, high=1_000_000)
     return target.reshape(-1, 4, 4)
 
 
@@ -148,7 +148,9 @@ def solve_ik(
     Returns:
         :class:`IKResult` (batched arrays; for a single ``(4, 4)`` target, its arrays have no batch axis).
     """
+    robot = as_robot(robot)
     target = _check(robot, T, pos_tol, rot_tol, restarts, max_iter)
+    seed = check_seed(seed)
     single = np.asarray(T).ndim == 2
     n = len(target)
     lo, hi = robot.limits.T

@@ -27,6 +27,7 @@ from types import ModuleType
 from typing import TYPE_CHECKING
 
 from mjws.errors import ArgumentError
+from mjws.limits import MAX_THREADS
 
 if TYPE_CHECKING:
     from mjws.robot import Robot
@@ -53,11 +54,12 @@ def num_threads() -> int:
     for var in ("MJWS_NUM_THREADS", "NUMBA_NUM_THREADS"):
         value = os.environ.get(var)
         if value:
-            try:
-                return max(1, int(value))
-            except ValueError:
-                raise ArgumentError(f"{var} must be a positive integer, got {value!r}") from None
-    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
+            n = int(value) if value.strip().isdigit() else 0
+            if not 1 <= n <= MAX_THREADS:
+                raise ArgumentError(f"{var} must be an integer in 1..{MAX_THREADS}, got {value!r}")
+            return n
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    return min(max(1, cpus), MAX_THREADS)
 
 
 def run_chunks(fn: Callable[[int, int], object], n: int, *, align: int = BLOCK, min_chunk: int = 4096) -> list[object]:
@@ -78,7 +80,12 @@ def run_chunks(fn: Callable[[int, int], object], n: int, *, align: int = BLOCK, 
         if _pool is None or _pool._max_workers < threads:
             _pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="mjws")
         pool = _pool
-    return list(pool.map(lambda ab: fn(*ab), spans))
+    try:
+        return list(pool.map(lambda ab: fn(*ab), spans))
+    except RuntimeError as exc:
+        if "thread" not in str(exc):
+            raise
+        raise ArgumentError(f"cannot start {threads} threads ({exc}): set MJWS_NUM_THREADS lower") from None
 
 
 def _writable_cache() -> Path:

@@ -9,6 +9,16 @@ from typing import Literal
 import numpy as np
 
 from mjws.errors import SpecError
+from mjws.limits import (
+    MAX_ANGLE_RAD,
+    MAX_GAIN,
+    MAX_INERTIA,
+    MAX_LENGTH_M,
+    MAX_MASS_KG,
+    MAX_REVOLUTE_SPAN_RAD,
+    MIN_INERTIA,
+    MIN_MASS_KG,
+)
 
 __all__ = ["Joint", "JointType", "LinkDynamics"]
 
@@ -58,6 +68,7 @@ class Joint:
                 raise SpecError("a fixed row has no limits, home, offset or direction")
             if self.continuous:
                 raise SpecError("a fixed row cannot be continuous")
+            self._check_bounds()
             return
         lo, hi = self.limits
         if not (math.isfinite(lo) and math.isfinite(hi)):
@@ -72,6 +83,40 @@ class Joint:
             raise SpecError("a revolute joint has no fixed theta (theta = q + offset)")
         if self.continuous and (self.type != "revolute" or self.limits != (-math.pi, math.pi)):
             raise SpecError("only a revolute joint can be continuous (sampled over [-pi, pi])")
+        self._check_bounds()
+
+    def _check_bounds(self) -> None:
+        """Sane physical ranges (:mod:`mjws.limits`): what the kernels, the grid and MuJoCo can all take."""
+        angles = ["alpha", "theta", *(["offset"] if self.type == "revolute" else [])]
+        lengths = ["a", "d", *(["offset"] if self.type == "prismatic" else [])]
+        for name in lengths:
+            if abs(getattr(self, name)) > MAX_LENGTH_M:
+                raise SpecError(
+                    f"{getattr(self, name)!r} m is beyond the {MAX_LENGTH_M:g} m bound on lengths", key=name
+                )
+        for name in angles:
+            if abs(getattr(self, name)) > MAX_ANGLE_RAD:
+                raise SpecError(f"{getattr(self, name)!r} rad is beyond the 4*pi bound on angles", key=name)
+        if self.type == "fixed":
+            return
+        lo, hi = self.limits
+        if self.type == "revolute":
+            if not (math.isfinite(lo) and math.isfinite(hi)) or max(abs(lo), abs(hi)) > MAX_ANGLE_RAD:
+                raise SpecError(
+                    f"{list(self.limits)} rad is beyond the 4*pi bound on revolute limits "
+                    '(an unlimited joint is limits = "continuous")',
+                    key="limits",
+                )
+            if hi - lo > MAX_REVOLUTE_SPAN_RAD * (1 + 1e-12):
+                raise SpecError(
+                    f"the range {hi - lo:.6g} rad is wider than two turns (4*pi); "
+                    'an unlimited joint is limits = "continuous"',
+                    key="limits",
+                )
+        elif not (math.isfinite(lo) and math.isfinite(hi)) or max(abs(lo), abs(hi)) > MAX_LENGTH_M:
+            raise SpecError(
+                f"{list(self.limits)} m is beyond the {MAX_LENGTH_M:g} m bound on prismatic limits", key="limits"
+            )
 
     @property
     def is_joint(self) -> bool:
@@ -116,8 +161,17 @@ class LinkDynamics:
             v = getattr(self, key)
             if v is not None and not (math.isfinite(v) and v > 0):
                 raise SpecError(f"{key} must be a positive finite number, got {v!r}", key=key)
+            if v is not None and key != "mass" and v > MAX_GAIN:
+                raise SpecError(f"{key} {v!r} is beyond the {MAX_GAIN:g} bound", key=key)
+        if self.mass is not None and not MIN_MASS_KG <= self.mass <= MAX_MASS_KG:
+            raise SpecError(
+                f"mass {self.mass!r} kg is outside [{MIN_MASS_KG:g}, {MAX_MASS_KG:g}] kg (what MuJoCo can step)",
+                key="mass",
+            )
         if self.com is not None and (len(self.com) != 3 or not all(math.isfinite(c) for c in self.com)):
             raise SpecError(f"com must be three finite numbers, got {self.com!r}", key="com")
+        if self.com is not None and max(abs(c) for c in self.com) > MAX_LENGTH_M:
+            raise SpecError(f"com {list(self.com)} is beyond the {MAX_LENGTH_M:g} m bound on lengths", key="com")
         if self.inertia is not None:
             if self.mass is None or self.com is None:
                 raise SpecError("inertia needs mass and com as well", key="inertia")
@@ -127,5 +181,11 @@ class LinkDynamics:
             eig = np.linalg.eigvalsh(np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]))
             if eig[0] <= 0 or eig[0] + eig[1] < eig[2] * (1 - 1e-9):
                 raise SpecError("inertia must be positive definite and satisfy the triangle inequality", key="inertia")
+            if not (eig[0] >= MIN_INERTIA and eig[2] <= MAX_INERTIA):
+                raise SpecError(
+                    f"inertia's principal moments [{eig[0]:.3g}, {eig[2]:.3g}] are outside "
+                    f"[{MIN_INERTIA:g}, {MAX_INERTIA:g}] kg m^2 (what MuJoCo can step)",
+                    key="inertia",
+                )
         if self.com is not None and self.mass is None:
             raise SpecError("com needs mass as well", key="com")

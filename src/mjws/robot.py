@@ -39,9 +39,10 @@ import numpy.typing as npt
 
 from mjws._types import ArrayF
 from mjws.describe import describe
-from mjws.errors import ArgumentError, SpecError
+from mjws.errors import ArgumentError, ArgumentTypeError, SpecError
 from mjws.joint import Joint, JointType, LinkDynamics
 from mjws.kernels import fk_compiled, jacobian_compiled
+from mjws.limits import MAX_ABS_Q, MAX_LENGTH_M, MAX_MASS_KG, MAX_ROWS, MIN_MASS_KG, MIN_REACH_M
 from mjws.transforms import rot_x, rot_z, trans
 
 __all__ = ["Convention", "Joint", "JointType", "LinkDynamics", "Robot"]
@@ -93,10 +94,20 @@ class Robot:
                 f"convention must be 'standard' or 'modified', got {self.convention!r}",
                 key="convention",
             )
+        if isinstance(self.joints, (str, bytes)) or not hasattr(self.joints, "__len__"):
+            raise ArgumentTypeError(f"joints must be a sequence of mjws.Joint, got {type(self.joints).__name__}")
+        for k, j in enumerate(self.joints):
+            if not isinstance(j, Joint):
+                raise ArgumentTypeError(f"joints[{k}] must be an mjws.Joint, got {type(j).__name__}")
         if not self.joints or not any(j.is_joint for j in self.joints):
             raise SpecError("a robot needs at least one revolute or prismatic joint", key="joint")
+        if len(self.joints) > MAX_ROWS:
+            raise SpecError(f"{len(self.joints)} DH rows: more than the bound of {MAX_ROWS}", key="joint")
         for key in ("base", "tool"):
-            m = np.array(getattr(self, key), dtype=np.float64)
+            try:
+                m = np.array(getattr(self, key), dtype=np.float64)
+            except (TypeError, ValueError):
+                raise SpecError("must be a 4x4 transform", key=key) from None
             _check_transform(m, key)
             m.setflags(write=False)
             object.__setattr__(self, key, m)
@@ -118,6 +129,8 @@ class Robot:
         object.__setattr__(self, "dynamics", dyn)
         if self.mass is not None and not (math.isfinite(self.mass) and self.mass > 0):
             raise SpecError(f"must be a positive finite number, got {self.mass!r}", key="mass")
+        if self.mass is not None and not MIN_MASS_KG <= self.mass <= MAX_MASS_KG:
+            raise SpecError(f"{self.mass!r} kg is outside [{MIN_MASS_KG:g}, {MAX_MASS_KG:g}] kg", key="mass")
 
     # ---- sizes and names -------------------------------------------------------
 
@@ -212,9 +225,18 @@ class Robot:
 
     def check_q(self, q: npt.ArrayLike) -> ArrayF:
         """``q`` as float64 of shape ``(dof,)`` or ``(N, dof)``; an :class:`ArgumentError` names the shape."""
-        qa = np.asarray(q, dtype=np.float64)
+        try:
+            qa = np.asarray(q, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ArgumentTypeError(f"q for {self.name} must be an array of numbers, got {type(q).__name__}") from None
         if qa.ndim not in (1, 2) or qa.shape[-1] != self.dof:
             raise ArgumentError(f"q for {self.name} must have shape ({self.dof},) or (N, {self.dof}), got {qa.shape}")
+        # One pass each, no temporary (min/max propagate NaN): checked once here, never in the kernels.
+        if qa.size and not (qa.min() >= -MAX_ABS_Q and qa.max() <= MAX_ABS_Q):
+            raise ArgumentError(
+                f"q for {self.name} must be finite and within ±{MAX_ABS_Q:g} (rad or m), "
+                f"got values in [{qa.min()!r}, {qa.max()!r}]"
+            )
         return qa
 
     def check_frame(self, frame: int | None) -> None:
@@ -264,6 +286,10 @@ class Robot:
         single = qa.ndim == 1
         q2 = np.atleast_2d(qa)
         if out is not None:
+            if not isinstance(out, np.ndarray):
+                raise ArgumentTypeError(f"out must be a numpy array, got {type(out).__name__}")
+            if not out.flags.writeable:
+                raise ArgumentError("out must be a writeable array (this one is read-only)")
             if out.shape != (*qa.shape[:-1], 4, 4) or out.dtype != np.float64 or not out.flags.c_contiguous:
                 raise ArgumentError(f"out must be a C-contiguous float64 array of shape {(*qa.shape[:-1], 4, 4)}")
             fk_compiled(self, q2, frame, out=out.reshape(-1, 4, 4))
@@ -287,6 +313,19 @@ class Robot:
         J = jacobian_compiled(self, np.atleast_2d(qa), frame)
         return J[0] if qa.ndim == 1 else J
 
+    def check_extent(self) -> None:
+        """Raises :class:`SpecError` for an arm with no length (a point has no workspace and no MuJoCo model).
+
+        Not part of construction, so that an identity table stays a valid :class:`Robot` for the kinematics;
+        specs, the voxel grid and the MJCF writer call it.
+        """
+        if not self.reach_bound() >= MIN_REACH_M:
+            raise SpecError(
+                f"the arm has no length (links and tool add up to {self.reach_bound():.3g} m, under "
+                f"{MIN_REACH_M * 1000:g} mm): give some joint an a or d, or the tool an offset",
+                key="joint",
+            )
+
     def reach_bound(self) -> float:
         """An upper bound [m] on the distance of any DH frame or the tool from DH frame 0."""
         total = float(np.linalg.norm(self.tool[:3, 3]))
@@ -304,6 +343,8 @@ class Robot:
 def _check_transform(m: ArrayF, key: str) -> None:
     if m.shape != (4, 4) or not np.all(np.isfinite(m)):
         raise SpecError(f"must be a finite 4x4 transform, got shape {m.shape}", key=key)
+    if np.abs(m[:3, 3]).max() > MAX_LENGTH_M:
+        raise SpecError(f"translation {m[:3, 3].tolist()} is beyond the {MAX_LENGTH_M:g} m bound on lengths", key=key)
     R = m[:3, :3]
     if not np.allclose(R.T @ R, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0 or not np.allclose(m[3], [0, 0, 0, 1]):
         raise SpecError("is not a rigid transform (rotation part not orthonormal)", key=key)

@@ -18,6 +18,7 @@ from mjws._types import ArrayF, ArrayI, ArrayU32
 from mjws.continuum import plan
 from mjws.grid import grid_geometry
 from mjws.jit import num_threads, robot_kernel, run_chunks
+from mjws.limits import check_memory, memory_budget
 from mjws.sampling_kernel import WS_STATS, workspace_source
 
 if TYPE_CHECKING:
@@ -32,7 +33,9 @@ _ARRAYS = ("cells", "ext")  # the sweep cells, in the kernel's order
 class Sampler:
     """Draws samples ``0, 1, 2, …`` of one seed's streams into a voxel grid, in order."""
 
-    def __init__(self, robot: Robot, frame: int | None, seed: int, voxel: float) -> None:
+    def __init__(self, robot: Robot, frame: int | None, seed: int, voxel: float, *, capture: bool = True) -> None:
+        """Checks, before allocating anything, that every buffer fits the memory budget
+        (:func:`mjws.limits.check_memory`); ``capture=False`` for a sampler that never captures."""
         self.robot = robot
         self.frame = frame
         self.key = np.uint64(streams.splitmix_key(seed))
@@ -48,8 +51,9 @@ class Sampler:
         self.sig = np.array([2.5 * voxel / robot.reach_bound() if t == "revolute" else 2.5 * voxel for t in kinds])
         self.center = np.ascontiguousarray(robot.base[:3, 3])
         self.threads = num_threads()
-        self.grids = [np.zeros(self.geometry.size, dtype=np.uint32) for _ in range(self.threads)]
         self.sweep = plan(robot, frame, self.geometry)
+        check_memory(*self.memory(capture), self._memory_hint(capture))
+        self.grids = [np.zeros(self.geometry.size, dtype=np.uint32) for _ in range(self.threads)]
         self.cells = [self._cells() for _ in range(self.threads)]
         self.reach2 = np.full(4, -1.0)  # max squared distances: shoulder, axis 1, wrist centre, its axis 1
         self.no_prev = np.zeros(1, dtype=np.uint32)
@@ -62,6 +66,26 @@ class Sampler:
         self.captures: list[tuple[ArrayI, ArrayF]] = []
         self.marks: list[ArrayU32] = []
         self.call_id = 0
+
+    def memory(self, capture: bool) -> tuple[int, str]:
+        """Bytes held at once, and their breakdown: per thread a grid (and with ``capture`` its marks) and
+        the sweep cells; the summed grid and two temporaries; one call's capture buffers."""
+        sp, size, t = self.sweep, self.geometry.size, self.threads
+        cells = (sp.cells if sp.mode == 1 else 0) + (sp.cells * sp.ncut * 8 if sp.mode >= 2 else 0)
+        grid = 4 * size * (2 if capture else 1)
+        caps = (CALL // 4 + t) * 8 * (1 + self.robot.dof) if capture else 0
+        need = t * (grid + cells) + 3 * 4 * size + cells + caps
+        what = (
+            f"a {self.voxel:g} m grid ({t} threads × ({size:.3g} voxels × {grid // size} B"
+            f" + {cells / 2**20:.0f} MiB of sweep cells))"
+        )
+        return need, what
+
+    def _memory_hint(self, capture: bool) -> str:
+        need, _ = self.memory(capture)
+        budget, _ = memory_budget()
+        fits = self.voxel * max(1.0, need / max(budget, 1)) ** (1 / 3) * 1.1
+        return f"use a voxel >= {fits:.3g} m or fewer threads (MJWS_NUM_THREADS={self.threads} now)"
 
     def _cells(self) -> dict[str, npt.NDArray]:
         """One thread's sweep cells: only the kind the plan needs is full size."""

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
@@ -20,9 +21,11 @@ from mjws.collisions import collision_free
 from mjws.continuum import sweep_volume
 from mjws.convergence import chao1_missing, remaining_growth
 from mjws.errors import ArgumentError
+from mjws.limits import MAX_SAMPLES, check_count, check_int, check_positive, check_seed
 from mjws.references import references
 from mjws.robot import Robot
 from mjws.sampler import Sampler
+from mjws.spec import as_robot
 from mjws.streams import Method, draw_configurations
 from mjws.workspace import Workspace
 
@@ -43,7 +46,7 @@ def _uniform_points(robot: Robot, seed: int, frame: int | None, n: int) -> Array
 
 
 def sample_workspace(
-    robot: Robot,
+    robot: Robot | str | Path,
     samples: int | None = None,
     *,
     seed: int = 0,
@@ -60,7 +63,7 @@ def sample_workspace(
     """Samples the reachable workspace of ``robot``'s tool (or DH ``frame``).
 
     Args:
-        robot: The robot (locked joints stay locked).
+        robot: The robot (locked joints stay locked), or a bundled name or spec path for :func:`load_robot`.
         samples: Configurations to draw, exactly; ``None``: double from 2^20 until the
             estimated remaining volume growth is below ``tol`` (or ``max_samples``).
         seed: Seed of the counter-based stream.
@@ -83,7 +86,9 @@ def sample_workspace(
     Returns:
         The :class:`Workspace`.
     """
-    _check_args(robot, samples, voxel, frame, tol, max_samples, points, method)
+    robot = as_robot(robot)
+    _check_args(robot, samples, seed, voxel, frame, tol, max_samples, points, method)
+    samples, seed, voxel = None if samples is None else int(samples), int(seed), float(voxel)
     t0 = time.perf_counter()
     target = samples
     npts = min(points, samples) if samples is not None else points
@@ -137,7 +142,7 @@ def sample_workspace(
     best_q = sampler.best_q
     baseline = None
     if samples is not None and method != "uniform" and samples <= 100_000_000:
-        plain = Sampler(robot, frame, seed, voxel)
+        plain = Sampler(robot, frame, seed, voxel, capture=False)
         plain.run(samples)
         baseline = plain.volume()
     collision_info = None
@@ -189,6 +194,7 @@ def _continuum(sampler: Sampler) -> tuple[float, float]:
 def _check_args(
     robot: Robot,
     samples: int | None,
+    seed: int,
     voxel: float,
     frame: int | None,
     tol: float,
@@ -198,14 +204,12 @@ def _check_args(
 ) -> None:
     if method not in ("uniform", "kronecker", "refine"):
         raise ArgumentError(f"method must be 'uniform', 'kronecker' or 'refine', got {method!r}")
-    if samples is not None and (isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1):
-        raise ArgumentError(f"samples must be a positive integer or None (until converged), got {samples!r}")
-    if not (isinstance(voxel, (int, float)) and math.isfinite(voxel) and voxel > 0):
-        raise ArgumentError(f"voxel must be a positive length in metres, got {voxel!r}")
+    if samples is not None:
+        check_count(samples, "samples")
+    check_seed(seed)
+    check_positive(voxel, "voxel", unit="length in metres")
     robot.check_frame(frame)
-    if not (math.isfinite(tol) and 0 < tol < 1):
+    if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not (math.isfinite(tol) and 0 < tol < 1):
         raise ArgumentError(f"tol must be in (0, 1), got {tol!r}")
-    if isinstance(max_samples, bool) or not isinstance(max_samples, (int, np.integer)) or max_samples < _ROUND0 * 4:
-        raise ArgumentError(f"max_samples must be at least {_ROUND0 * 4}, got {max_samples}")
-    if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 0:
-        raise ArgumentError(f"points must be >= 0, got {points}")
+    check_int(max_samples, "max_samples", low=_ROUND0 * 4, high=MAX_SAMPLES)
+    check_int(points, "points", low=0, high=100_000_000)

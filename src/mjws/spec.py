@@ -22,13 +22,14 @@ from pathlib import Path
 from typing import Any, Literal
 
 from mjws.catalog import NAME_RE, bundled_spec, list_robots
-from mjws.errors import ArgumentError, SpecError
+from mjws.errors import ArgumentError, ArgumentTypeError, SpecError
 from mjws.extract import robot_from_file
 from mjws.fields import check_keys, joint_number, limits, number, pose, string, units
+from mjws.limits import MAX_EXTENDS_DEPTH, MAX_SPEC_BYTES
 from mjws.robot import Joint, LinkDynamics, Robot
 from mjws.units import to_si
 
-__all__ = ["load_robot", "parse_spec"]
+__all__ = ["as_robot", "load_robot", "parse_spec"]
 
 _TOP_KEYS = {"name", "convention", "length_unit", "angle_unit", "source", "base", "tool", "joint", "mass"}
 _REQUIRED = ("name", "convention", "length_unit", "angle_unit", "joint")
@@ -71,20 +72,39 @@ def load_robot(
     return _load_file(Path(name_or_path), ())
 
 
+def as_robot(robot: Robot | str | Path) -> Robot:
+    """``robot`` itself, or :func:`load_robot` of a name or path; anything else is an :class:`ArgumentTypeError`."""
+    if isinstance(robot, Robot):
+        return robot
+    if isinstance(robot, (str, Path)):
+        return load_robot(robot)
+    raise ArgumentTypeError(f"robot must be an mjws.Robot, a bundled name or a spec path, got {type(robot).__name__}")
+
+
 def _load_file(path: Path, chain: tuple[Path, ...]) -> Robot:
     if not path.is_file():
         raise SpecError("no such file", path=path)
     resolved = path.resolve()
     if resolved in chain:
         raise SpecError("'extends' forms a cycle", path=path, key="extends")
+    if len(chain) >= MAX_EXTENDS_DEPTH:
+        raise SpecError(f"an 'extends' chain longer than {MAX_EXTENDS_DEPTH} specs", path=path, key="extends")
     try:
+        if path.stat().st_size > MAX_SPEC_BYTES:
+            raise SpecError(f"larger than {MAX_SPEC_BYTES >> 20} MiB: not a spec", path=path)
         with path.open("rb") as fh:
             data = tomllib.load(fh)
     except tomllib.TOMLDecodeError as exc:
-        raise SpecError(f"not valid TOML: {exc}", path=path) from None
+        raise SpecError(f"not valid TOML: {_one_line(str(exc))}", path=path) from None
+    except RecursionError:  # tomllib recurses per nested array or inline table
+        raise SpecError("not valid TOML: arrays or tables nested too deeply", path=path) from None
     except (OSError, UnicodeDecodeError) as exc:
         raise SpecError(f"cannot read: {exc}", path=path) from None
     return parse_spec(data, path=path, _chain=(*chain, resolved))
+
+
+def _one_line(text: str) -> str:
+    return " ".join(text.split())
 
 
 def parse_spec(data: dict[str, Any], *, path: str | Path | None = None, _chain: tuple[Path, ...] = ()) -> Robot:
@@ -119,7 +139,7 @@ def parse_spec(data: dict[str, Any], *, path: str | Path | None = None, _chain: 
     tool, tool_form = pose(data, "tool", lu, au, path)
     source = string(data, "source", path) if "source" in data else ""
     try:
-        return Robot(
+        robot = Robot(
             name=name,
             convention=convention,  # type: ignore[arg-type]
             joints=joints,
@@ -133,8 +153,10 @@ def parse_spec(data: dict[str, Any], *, path: str | Path | None = None, _chain: 
             mass=mass,
             pose_forms={"base": base_form, "tool": tool_form},
         )
+        robot.check_extent()
     except SpecError as exc:
         raise SpecError(exc.reason, path=path, joint=exc.joint, key=exc.key) from None
+    return robot
 
 
 def _check_misplaced(data: dict[str, Any], path: str | Path | None) -> None:
@@ -225,7 +247,7 @@ def _parse_extending(data: dict[str, Any], path: str | Path | None, chain: tuple
     name = string(data, "name", path) if "name" in data else parent.name
     source = string(data, "source", path) if "source" in data else parent.source
     try:
-        return dataclasses.replace(
+        robot = dataclasses.replace(
             parent,
             name=name,
             joints=tuple(joints),
@@ -233,6 +255,8 @@ def _parse_extending(data: dict[str, Any], path: str | Path | None, chain: tuple
             source=source,
             path=None if path is None else str(path),
         )
+        robot.check_extent()
+        return robot
     except SpecError as exc:
         raise SpecError(exc.reason, path=path, joint=exc.joint, key=exc.key) from None
 
@@ -250,16 +274,7 @@ def _parse_joint(raw: Any, k: int, lu: str, au: str, path: str | Path | None) ->
         for key in ("a", "alpha", "d"):
             if key not in raw:
                 raise SpecError("missing (required)", path=path, joint=k, key=key)
-        return Joint(
-            type="fixed",
-            a=to_si(number(raw["a"], path, k, "a", angle=False), lu),
-            alpha=to_si(number(raw["alpha"], path, k, "alpha", angle=True, au=au), au),
-            d=to_si(number(raw["d"], path, k, "d", angle=False), lu),
-            theta=to_si(number(raw["theta"], path, k, "theta", angle=True, au=au), au) if "theta" in raw else 0.0,
-            offset=0.0,
-            limits=(0.0, 0.0),
-            home=0.0,
-        )
+        return _fixed_row(raw, k, lu, au, path)
     check_keys(raw, _JOINT_KEYS | _DYNAMICS_KEYS, path=path, joint=k, where="[[joint]]")
     if jtype == "prismatic" and "d" in raw:
         raise SpecError("a prismatic joint has no 'd' (d = q + offset); give 'theta'", path=path, joint=k, key="d")
@@ -295,15 +310,34 @@ def _parse_joint(raw: Any, k: int, lu: str, au: str, path: str | Path | None) ->
             raise SpecError(f"{raw['home']} is outside the limits {raw['limits']}", path=path, joint=k, key="home")
     else:
         home = min(max(0.0, lo), hi)
-    return Joint(
-        type=jtype,
-        a=a,
-        alpha=alpha,
-        d=d,
-        theta=theta,
-        offset=offset,
-        limits=(lo, hi),
-        home=home,
-        direction=int(direction),
-        continuous=continuous,
-    )
+    try:
+        return Joint(
+            type=jtype,
+            a=a,
+            alpha=alpha,
+            d=d,
+            theta=theta,
+            offset=offset,
+            limits=(lo, hi),
+            home=home,
+            direction=int(direction),
+            continuous=continuous,
+        )
+    except SpecError as exc:
+        raise SpecError(exc.reason, path=path, joint=k, key=exc.key) from None
+
+
+def _fixed_row(raw: dict[str, Any], k: int, lu: str, au: str, path: str | Path | None) -> Joint:
+    try:
+        return Joint(
+            type="fixed",
+            a=to_si(number(raw["a"], path, k, "a", angle=False), lu),
+            alpha=to_si(number(raw["alpha"], path, k, "alpha", angle=True, au=au), au),
+            d=to_si(number(raw["d"], path, k, "d", angle=False), lu),
+            theta=to_si(number(raw["theta"], path, k, "theta", angle=True, au=au), au) if "theta" in raw else 0.0,
+            offset=0.0,
+            limits=(0.0, 0.0),
+            home=0.0,
+        )
+    except SpecError as exc:
+        raise SpecError(exc.reason, path=path, joint=k, key=exc.key) from None

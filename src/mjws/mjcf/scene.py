@@ -6,12 +6,14 @@ MATLAB's views. :func:`compile_model` compiles the files exactly as written, not
 
 from __future__ import annotations
 
+import math
 import xml.etree.ElementTree as ET
 from typing import TYPE_CHECKING
 
 import mujoco
 
 from mjws._types import ArrayF
+from mjws.errors import SpecError
 from mjws.mjcf.contacts import floor_excluded
 from mjws.mjcf.writer import build_mjcf
 from mjws.views import VIEW_NAMES, view_frame
@@ -31,7 +33,8 @@ def build_scene(robot: Robot, robot_file: str | None = None) -> str:
     """``scene.xml``: includes the robot file, floor at the mount, lights, the four named cameras.
 
     Cameras ``iso``, ``top``, ``side_xz``, ``side_yz`` are orthographic, like MATLAB's
-    views, and frame the ball of :func:`scene_extent` with a 15 % margin.
+    views (perspective, 45°, for an arm reaching 78 m or more), and frame the ball of
+    :func:`scene_extent` with a 15 % margin.
     """
     center, radius = scene_extent(robot)
     spec = mujoco.MjSpec()
@@ -65,12 +68,17 @@ def build_scene(robot: Robot, robot_file: str | None = None) -> str:
     )
     size = round(1.5 * radius, 3)
     world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[size, size, 0.05], material="groundplane")
+    # MuJoCo refuses fovy >= 180 even for an orthographic camera (where it is a height in metres):
+    # an arm reaching 78 m or more is framed by a 45-degree perspective camera instead.
+    ortho = 2.3 * radius < 179.0
     for name in VIEW_NAMES:
         x, y, d = view_frame(name)
-        cam = world.add_camera(name=name, pos=center + 3.0 * radius * d, fovy=2.3 * radius)
+        dist = 3.0 * radius if ortho else radius + 1.15 * radius / math.tan(math.radians(22.5))
+        cam = world.add_camera(name=name, pos=center + dist * d, fovy=2.3 * radius if ortho else 45.0)
         cam.alt.type = mujoco.mjtOrientation.mjORIENTATION_XYAXES
         cam.alt.xyaxes = [*x, *y]
-        cam.proj = mujoco.mjtProjection.mjPROJ_ORTHOGRAPHIC
+        if ortho:
+            cam.proj = mujoco.mjtProjection.mjPROJ_ORTHOGRAPHIC
     xml = spec.to_xml()
     root = ET.fromstring(xml)
     floor_links = floor_excluded(robot)
@@ -86,8 +94,21 @@ def build_scene(robot: Robot, robot_file: str | None = None) -> str:
 
 
 def compile_model(robot: Robot, *, scene: bool = True) -> mujoco.MjModel:
-    """Compiles the XML that :func:`build_mjcf` (and :func:`build_scene`) write — the files, not the spec."""
+    """Compiles the XML that :func:`build_mjcf` (and :func:`build_scene`) write — the files, not the spec.
+
+    Raises:
+        SpecError: MuJoCo refused the model (a robot outside the README's Limits): its words in one
+            line, naming the robot's spec and what to change.
+    """
     robot_xml = build_mjcf(robot)
-    if not scene:
-        return mujoco.MjModel.from_xml_string(robot_xml)
-    return mujoco.MjModel.from_xml_string(build_scene(robot), assets={f"{robot.name}.xml": robot_xml.encode()})
+    try:
+        if not scene:
+            return mujoco.MjModel.from_xml_string(robot_xml)
+        return mujoco.MjModel.from_xml_string(build_scene(robot), assets={f"{robot.name}.xml": robot_xml.encode()})
+    except ValueError as exc:
+        words = " ".join(str(exc).split())
+        raise SpecError(
+            f"MuJoCo cannot compile {robot.name}'s model ({words}); keep lengths, masses and inertias "
+            "within the README's Limits (a longer arm, a larger mass or inertia)",
+            path=robot.path,
+        ) from None
