@@ -13,15 +13,16 @@ import math
 import os
 import sys
 import traceback
+import warnings
 from collections.abc import Callable, Sequence
 from fractions import Fraction
-from typing import NoReturn
+from typing import Any, NoReturn
 
 # MuJoCo picks its GL backend at import time: mjws._gl (imported first by the package)
 # defaults MUJOCO_GL to egl and disarms an unusable value; matplotlib gets Agg.
 from mjws import commands
 from mjws._version import __version__
-from mjws.errors import MjwsError
+from mjws.errors import MjwsError, MjwsWarning
 from mjws.limits import MAX_CHECK_SAMPLES, MAX_SAMPLES, MAX_SEED, MAX_TARGETS
 
 __all__ = ["EXIT_BUG", "build_parser", "main"]
@@ -177,8 +178,16 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line(text: str) -> str:
+    """``text`` on one line: a newline (say, in a path) is shown as ``\\n``, not a cut."""
+    return text.strip().replace("\r", "\\r").replace("\n", "\\n")
+
+
 def _first_line(exc: BaseException) -> str:
+    """The message of an error mjws raised on purpose, whole on one line; of any other, its first line."""
     text = str(exc).strip()
+    if isinstance(exc, (MjwsError, OSError)):
+        return _one_line(text) or type(exc).__name__
     return text.splitlines()[0] if text else type(exc).__name__
 
 
@@ -190,6 +199,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     machine's: one line, exit 2. Anything else is a bug in mjws: one line saying so, exit 3,
     and the traceback with ``--debug`` or ``MJWS_DEBUG=1``.
     """
+    with warnings.catch_warnings():
+        default_show = warnings.showwarning
+
+        def show(message: Warning | str, category: type[Warning], *args: Any, **kwargs: Any) -> None:
+            if issubclass(category, MjwsWarning):
+                print(f"mjws: warning: {_one_line(str(message))}", file=sys.stderr)
+            else:
+                default_show(message, category, *args, **kwargs)
+
+        warnings.showwarning = show
+        return _main(argv)
+
+
+def _main(argv: Sequence[str] | None) -> int:
     parser = build_parser()
     debug = os.environ.get("MJWS_DEBUG", "") not in ("", "0")
     try:
@@ -203,7 +226,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stderr.close()
         return 0
     except UsageError as exc:
-        print(f"mjws: error: {exc}", file=sys.stderr)
+        print(f"mjws: error: {_one_line(str(exc))}", file=sys.stderr)
         return 2
     except (MjwsError, OSError) as exc:
         print(f"mjws: error: {_first_line(exc)}", file=sys.stderr)

@@ -6,7 +6,6 @@ Each ``cmd_<name>(args)`` takes the parsed ``argparse.Namespace`` and returns th
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import time
@@ -22,7 +21,7 @@ from mjws.crosscheck import crosscheck
 from mjws.errors import ArgumentError, RenderError
 from mjws.extract import robot_from_mjcf_text
 from mjws.ik import solve_ik
-from mjws.io import atomic_write_text
+from mjws.io import atomic_write_text, check_output_dir, check_output_file, json_text
 from mjws.mjcf import build_mjcf, write_model_folder
 from mjws.poses import load_poses, poses_to_transforms
 from mjws.robot import Robot
@@ -59,6 +58,7 @@ def cmd_show(args: argparse.Namespace) -> int:
 def cmd_build(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot)
     out = args.output or (models_dir() / robot.name if robot.path is None or _is_bundled(robot) else robot.name)
+    check_output_dir(out)
     for path in write_model_folder(robot, out):
         print(path)
     return 0
@@ -66,6 +66,8 @@ def cmd_build(args: argparse.Namespace) -> int:
 
 def cmd_dh(args: argparse.Namespace) -> int:
     """The DH table of a URDF or MJCF file's chain (or a spec's, in the other convention), printed; ``-o``: a spec."""
+    if args.output:
+        check_output_file(args.output)
     if Path(args.file).suffix.lower() in (".urdf", ".xml"):
         robot = load_robot(args.file, tip=args.tip, convention=args.convention)
     else:  # a spec or a bundled name: extracted again from its own MJCF (say, to change the convention)
@@ -86,7 +88,7 @@ def _is_bundled(robot: Robot) -> bool:
 def cmd_check(args: argparse.Namespace) -> int:
     report = crosscheck(load_robot(args.robot), samples=args.samples, seed=args.seed, stepped_targets=args.targets)
     if args.json:
-        print(json.dumps(report.to_dict(), indent=2))
+        print(json_text(report.to_dict()))
     else:
         print(report.line())
     return 0 if report.passed else 1
@@ -115,6 +117,8 @@ def progress_bar(desc: str) -> tuple[Any, Callable[[int, int | None], None]]:
 
 def cmd_workspace(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot)
+    if args.output:
+        check_output_file(args.output)  # before the run, not after it
     bar, update = progress_bar(f"{robot.name} workspace")
     try:
         ws = sample_workspace(
@@ -133,7 +137,7 @@ def cmd_workspace(args: argparse.Namespace) -> int:
     if args.output:
         ws.save(args.output)
     if args.json:
-        print(json.dumps(ws.metrics(), indent=2))
+        print(json_text(ws.metrics()))
     else:
         frame = "tool" if args.frame is None else f"DH frame {args.frame}"
         state = "converged" if ws.converged else ("fixed budget" if args.samples else "NOT converged")
@@ -189,7 +193,7 @@ def cmd_reach(args: argparse.Namespace) -> int:
         for r, idx, held in zip(results, index, in_map, strict=True):
             r["index"], r["in_map"] = float(idx), bool(held)
     if args.json:
-        print(json.dumps({"robot": robot.name, "poses": results}, indent=2))
+        print(json_text({"robot": robot.name, "poses": results}))
     else:
         extra = "  map index  in map" if dmap is not None else ""
         print(f"{'#':>4} {'x':>8} {'y':>8} {'z':>8}  {'reachable':9} {'pos err (mm)':>12} {'rot err (deg)':>13}{extra}")
@@ -210,7 +214,9 @@ def cmd_dexterity(args: argparse.Namespace) -> int:
 
     robot = load_robot(args.robot)
     if args.output:
-        _check_writable(Path(args.output))
+        check_output_file(args.output)
+    if args.plots:
+        check_output_dir(args.plots)
     bar, update = progress_bar(f"{robot.name} dexterity map")
     try:
         m = dexterity_map(robot, args.samples, voxel=args.voxel, directions=args.directions, rolls=args.rolls,
@@ -231,7 +237,7 @@ def cmd_dexterity(args: argparse.Namespace) -> int:
             print(f"mjws: warning: {exc} (the cross-sections are written)", file=sys.stderr)
     metrics = m.metrics()
     if args.json:
-        print(json.dumps(metrics, indent=2))
+        print(json_text(metrics))
     else:
         dex = ", ".join(f"index >= {k}: {v:.3f} m^3" for k, v in metrics["dexterous_volume_m3"].items())
         state = "converged" if m.converged else ("fixed budget" if args.samples else "NOT converged")
@@ -245,14 +251,6 @@ def cmd_dexterity(args: argparse.Namespace) -> int:
     return 0
 
 
-def _check_writable(path: Path) -> None:
-    """Refuses an output path that cannot be written, before the work."""
-    if path.exists() and not path.is_file():
-        raise OSError(f"{path}: not a regular file")
-    if not path.parent.exists():
-        raise OSError(f"{path.parent}: no such folder")
-
-
 def _m(value: float | None) -> str:
     return "-" if value is None else f"{value:.4f}"
 
@@ -261,6 +259,7 @@ def cmd_study(args: argparse.Namespace) -> int:
     from mjws.study import run_study  # matplotlib is imported only by the commands that draw
 
     t0 = time.perf_counter()
+    check_output_dir(args.out)
     result = run_study(args.robots or None, samples=args.samples, seed=args.seed, out_dir=args.out)
     for r in result.robots:
         w, c = r.workspace, r.check

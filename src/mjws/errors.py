@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["ArgumentError", "ArgumentTypeError", "CheckError", "MjwsError", "RenderError", "SpecError"]
+__all__ = ["ArgumentError", "ArgumentTypeError", "CheckError", "MjwsError", "MjwsWarning", "RenderError", "SpecError"]
 
 
 class MjwsError(Exception):
@@ -73,3 +73,8 @@ class CheckError(MjwsError, ValueError):
 
 class RenderError(MjwsError):
     """No OpenGL context could be created for offscreen rendering."""
+
+
+class MjwsWarning(UserWarning):
+    """Something mjws repaired or worked around (a damaged kernel-cache entry, a fallback folder);
+    the CLI prints it as one ``mjws: warning:`` line."""

@@ -1,15 +1,84 @@
-"""Writing files whole or not at all."""
+"""Writing files whole or not at all, and only where a file belongs.
+
+Every file mjws writes goes through :func:`atomic_open`: a temporary sibling, renamed over the
+target when complete. A target that exists and is not a regular file (a device such as
+``/dev/null``, a folder, a pipe) is refused rather than replaced, and a failure (no permission,
+a full disk) names the user's path, never the temporary file. :func:`check_output_file` and
+:func:`check_output_dir` say the same before a long run starts.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import json
+import math
 import os
+import stat
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import IO, Any
 
-__all__ = ["atomic_open", "atomic_write_bytes", "atomic_write_text"]
+from mjws.errors import ArgumentError
+
+__all__ = [
+    "atomic_open",
+    "atomic_write_bytes",
+    "atomic_write_text",
+    "check_output_dir",
+    "check_output_file",
+    "json_text",
+]
+
+
+def _not_regular(path: Path) -> str | None:
+    """Why ``path`` cannot be replaced by a file (``None`` when it is absent or a regular file)."""
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        return None
+    except OSError as exc:
+        return f"cannot be checked ({exc.strerror})"
+    if stat.S_ISREG(mode):
+        return None
+    if stat.S_ISDIR(mode):
+        return "is a folder, not a file"
+    return "is not a regular file (a device, pipe or socket): mjws writes only regular files"
+
+
+def check_output_file(path: str | Path) -> Path:
+    """Refuses, before any work, an output path that could not be written: a non-regular target, a
+    missing folder, a folder without write permission.
+
+    Raises:
+        ArgumentError: Naming ``path`` and what is wrong.
+    """
+    target = Path(path)
+    why = _not_regular(target)
+    if why is not None:
+        raise ArgumentError(f"{path}: {why}")
+    parent = target.parent
+    if not parent.is_dir():
+        raise ArgumentError(f"{path}: the folder {str(parent)!r} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ArgumentError(f"{path}: the folder {str(parent)!r} is not writable")
+    return target
+
+
+def check_output_dir(path: str | Path) -> Path:
+    """Refuses an output folder that exists as something else, or whose nearest existing ancestor
+    cannot be written (the folder itself is created by the writes)."""
+    target = Path(path)
+    if target.exists() and not target.is_dir():
+        raise ArgumentError(f"{path}: exists and is not a folder")
+    probe = target
+    while not probe.exists() and probe != probe.parent:
+        probe = probe.parent
+    if probe.exists() and not probe.is_dir():
+        raise ArgumentError(f"{path}: {str(probe)!r} is not a folder")
+    if not os.access(probe if probe.exists() else Path("."), os.W_OK | os.X_OK):
+        raise ArgumentError(f"{path}: the folder {str(probe)!r} is not writable")
+    return target
 
 
 @contextlib.contextmanager
@@ -18,21 +87,34 @@ def atomic_open(path: str | Path, mode: str = "wb") -> Iterator[IO[Any]]:
 
     A failure inside the block (or a crash) leaves an earlier ``path`` untouched. Text modes
     write UTF-8, whatever the locale.
+
+    Raises:
+        ArgumentError: ``path`` exists and is not a regular file.
+        OSError: The file system refused (its message names ``path``).
     """
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    why = _not_regular(target)
+    if why is not None:
+        raise ArgumentError(f"{path}: {why}")
+    tmp: str | None = None
     try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
         with os.fdopen(fd, mode, encoding=None if "b" in mode else "utf-8") as fh:
             yield fh
             fh.flush()
             os.fsync(fh.fileno())
         os.chmod(tmp, 0o644)
         os.replace(tmp, target)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
+        tmp = None
+    except OSError as exc:
+        if exc.errno is None:
+            raise
+        raise OSError(exc.errno, f"cannot write {target}: {exc.strerror}") from None
+    finally:
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
 
 
 def atomic_write_text(path: str | Path, text: str) -> Path:
@@ -47,3 +129,18 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
     with atomic_open(path, "wb") as fh:
         fh.write(data)
     return Path(path)
+
+
+def _finite(obj: Any) -> Any:
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v) for v in obj]
+    return obj
+
+
+def json_text(obj: Any) -> str:
+    """Strict JSON (RFC 8259), indented: a non-finite float, which JSON cannot hold, is written ``null``."""
+    return json.dumps(_finite(obj), indent=2, allow_nan=False)

@@ -12,13 +12,17 @@ Threads: ``$MJWS_NUM_THREADS``, else ``$NUMBA_NUM_THREADS``, else the CPUs this 
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.util
 import itertools
 import os
+import pickle
+import shutil
 import sys
 import tempfile
 import threading
+import warnings
 import weakref
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
@@ -26,7 +30,7 @@ from pathlib import Path
 from types import ModuleType
 from typing import TYPE_CHECKING
 
-from mjws.errors import ArgumentError
+from mjws.errors import ArgumentError, MjwsWarning
 from mjws.limits import MAX_THREADS
 
 if TYPE_CHECKING:
@@ -88,19 +92,87 @@ def run_chunks(fn: Callable[[int, int], object], n: int, *, align: int = BLOCK, 
         raise ArgumentError(f"cannot start {threads} threads ({exc}): set MJWS_NUM_THREADS lower") from None
 
 
+_warned_fallback = False
+
+
+def _warn(message: str) -> None:
+    warnings.warn(message, MjwsWarning, stacklevel=3)
+
+
 def _writable_cache() -> Path:
+    global _warned_fallback
     folder = cache_dir()
     try:
         folder.mkdir(parents=True, exist_ok=True)
         (folder / ".writable").touch()
-    except OSError:  # a read-only home: compile into a per-user temporary folder instead
-        folder = Path(tempfile.gettempdir()) / f"mjws-cache-{os.getuid() if hasattr(os, 'getuid') else 'user'}"
-        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:  # a read-only home: compile into a per-user temporary folder instead
+        fallback = Path(tempfile.gettempdir()) / f"mjws-cache-{os.getuid() if hasattr(os, 'getuid') else 'user'}"
+        fallback.mkdir(parents=True, exist_ok=True)
+        if not _warned_fallback:
+            _warned_fallback = True
+            _warn(f"kernel cache {folder} is not writable ({exc.strerror}); caching kernels in {fallback}")
+        folder = fallback
     return folder
 
 
+def _remove(path: Path) -> None:
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    else:
+        with contextlib.suppress(FileNotFoundError):
+            path.unlink()
+
+
+def _check_numba_cache(folder: Path, name: str) -> None:
+    """Removes this module's numba cache files if any of them is damaged (numba would fail on every run
+    with a pickle traceback): an index must unpickle to ``(stamp, overloads)``, a data file at all."""
+    entries = sorted((folder / "__pycache__").glob(f"{name}.*.nb[ic]"))
+    for entry in entries:
+        try:
+            if not entry.is_file():
+                raise ValueError("not a file")
+            with entry.open("rb") as fh:
+                if entry.suffix == ".nbi":
+                    pickle.load(fh)  # numba's version stamp
+                    _stamp, overloads = pickle.loads(fh.read())
+                    if not isinstance(overloads, dict):
+                        raise ValueError("no overload table")
+                else:
+                    pickle.loads(fh.read())
+        except Exception as exc:  # any damage at all: the entry is rebuilt, never trusted
+            for other in entries:
+                _remove(other)
+            _warn(f"kernel cache entry {entry} was damaged ({type(exc).__name__}); removed it, recompiling")
+            return
+
+
+def _write_source(folder: Path, path: Path, source: str) -> None:
+    """Writes the module whole (numba keys its cache on the file's path and mtime); repairs what is there."""
+    data = source.encode()
+    if path.is_file() and not path.is_symlink():
+        with contextlib.suppress(OSError):
+            if path.read_bytes() == data:
+                return
+            _warn(f"kernel cache file {path} did not hold its kernel; rewriting it")
+    elif path.exists() or path.is_symlink():
+        _warn(f"kernel cache path {path} is not a file; replacing it")
+        _remove(path)
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.stem}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+
+
 def kernel_module(source: str) -> ModuleType:
-    """Imports (writing it first if needed) the generated module with this exact source."""
+    """Imports (writing it first if needed) the generated module with this exact source.
+
+    A damaged cache entry (the module file, numba's index or data) is removed and rebuilt, with one
+    :class:`~mjws.errors.MjwsWarning`.
+    """
     digest = hashlib.sha256(source.encode()).hexdigest()[:20]
     name = f"mjws_kernel_{digest}"
     with _lock:
@@ -109,18 +181,14 @@ def kernel_module(source: str) -> ModuleType:
             return mod
         folder = _writable_cache()
         path = folder / f"{name}.py"
-        if not path.is_file() or path.read_text(encoding="utf-8") != source:
-            # Write whole or not at all: numba keys its cache on the file's path and mtime.
-            fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
-            with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                fh.write(source)
-            os.replace(tmp, path)
+        _write_source(folder, path, source)
         spec = importlib.util.spec_from_file_location(name, path)
         if spec is None or spec.loader is None:  # pragma: no cover - importlib contract
             raise ImportError(f"cannot load generated kernel {path}")
         mod = importlib.util.module_from_spec(spec)
         sys.modules[name] = mod
         spec.loader.exec_module(mod)
+        _check_numba_cache(folder, name)  # after the import: the data files refer to the module by name
         _loaded[name] = mod
         return mod
 

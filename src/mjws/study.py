@@ -12,7 +12,6 @@ one-line reason and everything else is written.
 
 from __future__ import annotations
 
-import json
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -30,7 +29,7 @@ from mjws.dexterity_plots import plot_dexterity
 from mjws.dexterity_render import render_dexterity
 from mjws.dexterity_sampling import dexterity_map
 from mjws.errors import RenderError
-from mjws.io import atomic_write_text
+from mjws.io import atomic_write_text, json_text
 from mjws.plots import plot_frame_comparison, plot_section, plot_views
 from mjws.render import render_animation, render_views
 from mjws.report import format_report
@@ -150,8 +149,8 @@ def run_study(
                 k: paper_ws.metrics()[k]
                 for k in ("frame", "samples", "max_reach_m", "shoulder_reach_m", "volume_m3", "volume_continuum_m3")
             }
-        files.append(atomic_write_text(folder / "metrics.json", json.dumps(metrics, indent=2) + "\n"))
-        files.append(atomic_write_text(folder / "crosscheck.json", json.dumps(check.to_dict(), indent=2) + "\n"))
+        files.append(atomic_write_text(folder / "metrics.json", json_text(metrics) + "\n"))
+        files.append(atomic_write_text(folder / "crosscheck.json", json_text(check.to_dict()) + "\n"))
         bar.update()
         bar.close()
         results.append(RobotResult(robot, ws, check, paper_ws, dmap, files, render_problem, times))
