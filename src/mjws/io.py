@@ -13,6 +13,7 @@ import contextlib
 import json
 import math
 import os
+import shutil
 import stat
 import tempfile
 from collections.abc import Iterator
@@ -28,6 +29,7 @@ __all__ = [
     "check_output_dir",
     "check_output_file",
     "json_text",
+    "replace_dir",
 ]
 
 
@@ -129,6 +131,23 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
     with atomic_open(path, "wb") as fh:
         fh.write(data)
     return Path(path)
+
+
+def replace_dir(new: Path, target: Path) -> None:
+    """Puts the complete folder ``new`` at ``target`` (a sibling), replacing an earlier ``target`` whole.
+
+    The old folder is renamed aside first and removed after: a crash between the two renames leaves
+    it complete under a ``.<name>.old-*`` name, never mixed with the new files.
+    """
+    old: Path | None = None
+    if target.exists() or target.is_symlink():
+        if not target.is_dir() or target.is_symlink():
+            raise ArgumentError(f"{target}: exists and is not a folder")
+        old = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.old-"))
+        os.replace(target, old)  # over the empty placeholder folder
+    os.replace(new, target)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
 
 
 def _finite(obj: Any) -> Any:

@@ -12,7 +12,9 @@ one-line reason and everything else is written.
 
 from __future__ import annotations
 
+import shutil
 import sys
+import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -28,8 +30,10 @@ from mjws.dexterity import DexterityMap
 from mjws.dexterity_plots import plot_dexterity
 from mjws.dexterity_render import render_dexterity
 from mjws.dexterity_sampling import dexterity_map
-from mjws.errors import RenderError
-from mjws.io import atomic_write_text, json_text
+from mjws.errors import ArgumentError, RenderError
+from mjws.io import atomic_write_text, json_text, replace_dir
+from mjws.limits import check_seed
+from mjws.mjcf import compile_model
 from mjws.plots import plot_frame_comparison, plot_section, plot_views
 from mjws.render import render_animation, render_views
 from mjws.report import format_report
@@ -96,66 +100,111 @@ def run_study(
         warn: Receives one-line warnings (default: print to stderr).
     """
     warn = warn or (lambda msg: print(f"mjws: warning: {msg}", file=sys.stderr))
+    seed = check_seed(seed)
     out = Path(out_dir)
-    loaded = [load_robot(r) for r in (robots or list_robots())]  # every spec checked before any work
+    loaded = [load_robot(r) for r in (robots or list_robots())]
+    for robot in loaded:  # every spec loaded, built and compiled before any work
+        compile_model(robot)
+    names = [r.name for r in loaded]
+    if len(set(names)) < len(names):
+        raise ArgumentError(f"two robots named {sorted(n for n in names if names.count(n) > 1)[0]!r} in one study")
+    out.mkdir(parents=True, exist_ok=True)
     results = []
     render_problem: str | None = None
     for robot in loaded:
-        folder = out / robot.name
-        folder.mkdir(parents=True, exist_ok=True)
-        bar = _stage_bar(6, robot.name)
-        times: dict[str, float] = {}
-        t = time.perf_counter()
-        check = crosscheck(robot, samples=check_samples, seed=seed, stepped_targets=4, hold_s=0.5)
-        times["crosscheck"] = time.perf_counter() - t
-        bar.update()
-        t = time.perf_counter()
-        ws = sample_workspace(robot, samples, seed=seed)
-        times["workspace"] = time.perf_counter() - t
-        bar.update()
-        t = time.perf_counter()
-        files = [*plot_views(robot, ws, folder), plot_section(robot, ws, folder)]
-        paper_ws = None
-        if robot.name in PAPER_FRAME:
-            paper_ws = sample_workspace(robot, samples, seed=seed, frame=PAPER_FRAME[robot.name])
-            files.append(plot_frame_comparison(robot, ws, paper_ws, folder / "paper_frame.png"))
-        times["plots"] = time.perf_counter() - t
-        bar.update()
-        t = time.perf_counter()
-        if render_problem is None:
-            try:
-                files += render_views(robot, ws, folder, size=render_size)
-                if animation:
-                    files.append(render_animation(robot, ws, folder / "animation.gif", seed=seed))
-            except RenderError as exc:
-                render_problem = str(exc)
-                warn(f"{render_problem} (plots, metrics and the report are still written)")
-        times["renders"] = time.perf_counter() - t
-        bar.update()
-        t = time.perf_counter()
-        dmap = None
-        if dexterity:
-            dmap = dexterity_map(robot, dexterity_samples, seed=seed)
-            files += plot_dexterity(robot, dmap, folder)
-            if render_problem is None:
-                files.append(render_dexterity(robot, dmap, folder / "render_dexterity.png", size=render_size))
-        times["dexterity"] = time.perf_counter() - t
-        bar.update()
-        metrics = {**ws.metrics(), **_claim_fields(robot, ws)}
-        if dmap is not None:
-            metrics["dexterity"] = dmap.metrics()
-        if paper_ws is not None:
-            metrics["paper_frame"] = {
-                k: paper_ws.metrics()[k]
-                for k in ("frame", "samples", "max_reach_m", "shoulder_reach_m", "volume_m3", "volume_continuum_m3")
-            }
-        files.append(atomic_write_text(folder / "metrics.json", json_text(metrics) + "\n"))
-        files.append(atomic_write_text(folder / "crosscheck.json", json_text(check.to_dict()) + "\n"))
-        bar.update()
-        bar.close()
-        results.append(RobotResult(robot, ws, check, paper_ws, dmap, files, render_problem, times))
-    report = atomic_write_text(out / "report.md", format_report(results, samples=samples, seed=seed))
+        final = out / robot.name
+        # Written into a temporary sibling, swapped in whole: a killed or concurrent run leaves the
+        # old complete folder or the new one, never a mix.
+        folder = Path(tempfile.mkdtemp(dir=out, prefix=f".{robot.name}.new-"))
+        try:
+            result = _run_robot(robot, folder, samples, seed, check_samples, render_size, animation, dexterity,
+                                dexterity_samples, render_problem, warn)  # fmt: skip
+            replace_dir(folder, final)
+        finally:
+            shutil.rmtree(folder, ignore_errors=True)
+        render_problem = result.render_problem
+        result.files = [final / p.name for p in result.files]
+        results.append(result)
+    report_text = format_report(results, samples=samples, seed=seed) + _others(out, names)
+    report = atomic_write_text(out / "report.md", report_text)
     return StudyResult(out, results, report)
+
+
+def _others(out: Path, names: list[str]) -> str:
+    """A line naming the robot folders beside this report that an earlier run left (not in this report)."""
+    others = sorted(
+        p.name for p in out.iterdir() if p.is_dir() and (p / "metrics.json").is_file() and p.name not in names
+    )
+    if not others:
+        return ""
+    return f"\nAlso in this folder, from earlier runs and not part of this report: {', '.join(others)}.\n"
+
+
+def _run_robot(
+    robot: Robot,
+    folder: Path,
+    samples: int | None,
+    seed: int,
+    check_samples: int,
+    render_size: int,
+    animation: bool,
+    dexterity: bool,
+    dexterity_samples: int | None,
+    render_problem: str | None,
+    warn: Callable[[str], None],
+) -> RobotResult:
+    """One robot's stages, every file into ``folder``."""
+    bar = _stage_bar(6, robot.name)
+    times: dict[str, float] = {}
+    t = time.perf_counter()
+    check = crosscheck(robot, samples=check_samples, seed=seed, stepped_targets=4, hold_s=0.5)
+    times["crosscheck"] = time.perf_counter() - t
+    bar.update()
+    t = time.perf_counter()
+    ws = sample_workspace(robot, samples, seed=seed)
+    times["workspace"] = time.perf_counter() - t
+    bar.update()
+    t = time.perf_counter()
+    files = [*plot_views(robot, ws, folder), plot_section(robot, ws, folder)]
+    paper_ws = None
+    if robot.name in PAPER_FRAME:
+        paper_ws = sample_workspace(robot, samples, seed=seed, frame=PAPER_FRAME[robot.name])
+        files.append(plot_frame_comparison(robot, ws, paper_ws, folder / "paper_frame.png"))
+    times["plots"] = time.perf_counter() - t
+    bar.update()
+    t = time.perf_counter()
+    if render_problem is None:
+        try:
+            files += render_views(robot, ws, folder, size=render_size)
+            if animation:
+                files.append(render_animation(robot, ws, folder / "animation.gif", seed=seed))
+        except RenderError as exc:
+            render_problem = str(exc)
+            warn(f"{render_problem} (plots, metrics and the report are still written)")
+    times["renders"] = time.perf_counter() - t
+    bar.update()
+    t = time.perf_counter()
+    dmap = None
+    if dexterity:
+        dmap = dexterity_map(robot, dexterity_samples, seed=seed)
+        files += plot_dexterity(robot, dmap, folder)
+        if render_problem is None:
+            files.append(render_dexterity(robot, dmap, folder / "render_dexterity.png", size=render_size))
+    times["dexterity"] = time.perf_counter() - t
+    bar.update()
+    metrics = {**ws.metrics(), **_claim_fields(robot, ws)}
+    if dmap is not None:
+        metrics["dexterity"] = dmap.metrics()
+    if paper_ws is not None:
+        metrics["paper_frame"] = {
+            k: paper_ws.metrics()[k]
+            for k in ("frame", "samples", "max_reach_m", "shoulder_reach_m", "volume_m3", "volume_continuum_m3")
+        }
+    files.append(atomic_write_text(folder / "metrics.json", json_text(metrics) + "\n"))
+    files.append(atomic_write_text(folder / "crosscheck.json", json_text(check.to_dict()) + "\n"))
+    bar.update()
+    bar.close()
+    return RobotResult(robot, ws, check, paper_ws, dmap, files, render_problem, times)
 
 
 def _claim_fields(robot: Robot, ws: Workspace) -> dict[str, Any]:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+import tomllib
 from datetime import date
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -9,6 +11,7 @@ from typing import TYPE_CHECKING
 import mujoco
 
 from mjws._version import __version__
+from mjws.errors import SpecError
 from mjws.io import atomic_write_text
 from mjws.mjcf.scene import build_scene
 from mjws.mjcf.writer import build_mjcf
@@ -35,6 +38,33 @@ def model_readme(robot: Robot) -> str:
     )
 
 
+_EXTENDS = re.compile(r"""^(\s*extends\s*=\s*)("[^"\n]*"|'[^'\n]*')""", re.MULTILINE)
+
+
+def _spec_chain(path: Path, stem: str) -> dict[str, str]:
+    """``{file name: text}``: the spec as ``<stem>.toml`` and, where it ``extends`` another file by a
+    relative path, that file (and its own parent, …) beside it as ``<stem>.parent.toml``, each
+    ``extends`` rewritten to the copy: the folder's spec loads on its own. Bundled names stay."""
+    text = path.read_text(encoding="utf-8")
+    ref = tomllib.loads(text).get("extends")
+    files: dict[str, str] = {}
+    if isinstance(ref, str) and ref.endswith(".toml"):
+        parent = f"{stem}.parent"
+        files.update(_spec_chain(path.parent / ref, parent))
+        text = _EXTENDS.sub(lambda m: f'{m.group(1)}"{parent}.toml"', text, count=1)
+    files[f"{stem}.toml"] = text
+    return files
+
+
+def _check_loads_back(robot: Robot, spec: Path) -> None:
+    """The folder's spec must give the same model as the robot it was written for."""
+    from mjws.spec import load_robot  # the spec layer sits above the MJCF writer
+
+    copy = load_robot(spec)
+    if build_mjcf(copy) != build_mjcf(robot):
+        raise SpecError("the model folder's copy of the spec does not load back to the same model", path=spec)
+
+
 def write_model_folder(robot: Robot, out_dir: str | Path) -> list[Path]:
     """Writes ``<name>.xml``, ``<name>.urdf`` and ``scene.xml`` (and, where absent, the spec, a README and a CHANGELOG).
 
@@ -47,7 +77,9 @@ def write_model_folder(robot: Robot, out_dir: str | Path) -> list[Path]:
         atomic_write_text(out / "scene.xml", build_scene(robot)),
     ]
     if robot.path and not (out / f"{robot.name}.toml").exists() and Path(robot.path).suffix == ".toml":
-        written.append(atomic_write_text(out / f"{robot.name}.toml", Path(robot.path).read_text(encoding="utf-8")))
+        for name, text in _spec_chain(Path(robot.path), robot.name).items():
+            written.append(atomic_write_text(out / name, text))
+        _check_loads_back(robot, out / f"{robot.name}.toml")
     if not (out / "README.md").exists():
         written.append(atomic_write_text(out / "README.md", model_readme(robot)))
     if not (out / "CHANGELOG.md").exists():
