@@ -311,3 +311,38 @@ def test_mujoco_errors_are_translated(monkeypatch) -> None:
     with pytest.raises(mjws.SpecError, match=r"MuJoCo cannot compile smokie.s model .*mjMINVAL Element") as info:
         mjws.compile_model(robot)
     assert "\n" not in str(info.value) and info.value.path == robot.path
+
+
+# ---- the small ones ------------------------------------------------------------------------------
+
+
+def test_an_override_reports_the_key_at_fault(tmp_path) -> None:
+    (tmp_path / "p.toml").write_text(HEAD + _rev(extra="home = 0.5"))
+    (tmp_path / "home.toml").write_text(
+        'name = "c"\nextends = "p.toml"\n[override.joint1]\nlimits = [-0.2, 0.2]\nhome = 0.5\n'
+    )
+    (tmp_path / "wide.toml").write_text(
+        'name = "c"\nextends = "p.toml"\n[override.joint1]\nlimits = [-20, 20]\nhome = 0.5\n'
+    )
+    with pytest.raises(mjws.SpecError, match="outside the limits") as info:
+        mjws.load_robot(tmp_path / "home.toml")
+    assert info.value.key == "home" and info.value.joint == 1
+    with pytest.raises(mjws.SpecError, match="4\\*pi bound") as info:
+        mjws.load_robot(tmp_path / "wide.toml")
+    assert info.value.key == "limits"
+
+
+def test_glfw_without_a_display_is_one_line(tmp_path) -> None:
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env["MUJOCO_GL"] = "glfw"
+    argv = ["dexterity", "smokie", "--samples", "1000", "--voxel", "0.2", "--plots", str(tmp_path)]
+    run = subprocess.run(
+        [sys.executable, "-m", "mjws.cli", *argv], env=env, capture_output=True, text=True, timeout=300
+    )
+    assert run.returncode == 0
+    noise = [line for line in run.stderr.splitlines() if not line.startswith(str(tmp_path))]
+    assert len(noise) == 1 and "MUJOCO_GL=glfw needs a display" in noise[0], run.stderr

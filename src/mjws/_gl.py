@@ -30,6 +30,12 @@ if "mujoco" not in sys.modules:
         GL_PROBLEM = f"MUJOCO_GL={_value!r} is not an OpenGL backend (egl, osmesa, glfw)"
     elif _lib is not None and _value.lower() != "glfw" and ctypes.util.find_library(_lib) is None:
         GL_PROBLEM = f"MUJOCO_GL={_value} needs lib{_lib}, which is not installed"
+    elif (
+        _value.lower() == "glfw"
+        and sys.platform.startswith("linux")
+        and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    ):  # GLFW would print two warnings of its own before MuJoCo's error: say it once, here
+        GL_PROBLEM = "MUJOCO_GL=glfw needs a display (DISPLAY is not set); for offscreen rendering use egl"
     if GL_PROBLEM is not None:
         del os.environ["MUJOCO_GL"]  # so that `import mujoco` works; rendering stays off
 os.environ.setdefault("MPLBACKEND", "Agg")

@@ -72,11 +72,11 @@ class Joint:
             return
         lo, hi = self.limits
         if not (math.isfinite(lo) and math.isfinite(hi)):
-            raise SpecError(f"limits must be finite, got {self.limits!r}")
+            raise SpecError(f"limits must be finite, got {self.limits!r}", key="limits")
         if not lo < hi:
-            raise SpecError(f"limits must be [min, max] with min < max, got {self.limits!r}")
+            raise SpecError(f"limits must be [min, max] with min < max, got {self.limits!r}", key="limits")
         if not lo <= self.home <= hi:
-            raise SpecError(f"home {self.home!r} is outside the limits {self.limits!r}")
+            raise SpecError(f"home {self.home!r} is outside the limits {self.limits!r}", key="home")
         if self.type == "prismatic" and self.d != 0.0:
             raise SpecError("a prismatic joint has no fixed d (d = q + offset)")
         if self.type == "revolute" and self.theta != 0.0:

@@ -235,7 +235,7 @@ def _parse_extending(data: dict[str, Any], path: str | Path | None, chain: tuple
         try:
             joints[rows[k - 1]] = dataclasses.replace(j, **changes)
         except SpecError as exc:
-            raise SpecError(exc.reason, path=path, joint=k, key="home" if "home" in table else "limits") from None
+            raise SpecError(exc.reason, path=path, joint=k, key=exc.key or "limits") from None
     locks_raw = data.get("lock", {})
     if not isinstance(locks_raw, dict):
         raise SpecError("must be a table like {joint1 = 0.0}", path=path, key="lock")
