@@ -58,7 +58,7 @@ def _integer(text: str, what: str) -> int:
 def _count(low: int, high: int) -> Callable[[str], int]:
     """An integer option in ``[low, high]`` (the message states the range)."""
     top = f"2**{high.bit_length() - 1}" if high > 1 << 30 and high & (high - 1) == 0 else str(high)
-    what = f"an integer in {low}..{top}"
+    what = f"a positive integer (at most {top})" if low == 1 else f"an integer in {low}..{top}"
 
     def parse(text: str) -> int:
         value = _integer(text, what)
