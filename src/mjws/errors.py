@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["ArgumentError", "CheckError", "MjwsError", "RenderError", "SpecError"]
+__all__ = ["ArgumentError", "ArgumentTypeError", "CheckError", "MjwsError", "MjwsWarning", "RenderError", "SpecError"]
 
 
 class MjwsError(Exception):
@@ -58,6 +58,13 @@ class ArgumentError(MjwsError, ValueError):
     """
 
 
+class ArgumentTypeError(ArgumentError, TypeError):
+    """An argument of the wrong type (a float or a bool where an integer is needed, a list for an array).
+
+    Both an :class:`ArgumentError` and a :class:`TypeError`.
+    """
+
+
 class CheckError(MjwsError, ValueError):
     """A consistency check could not be run on the model it was given: the model is not one of
     this robot (a missing site or joint, another number of joints). A check that ran and found a
@@ -66,3 +73,8 @@ class CheckError(MjwsError, ValueError):
 
 class RenderError(MjwsError):
     """No OpenGL context could be created for offscreen rendering."""
+
+
+class MjwsWarning(UserWarning):
+    """Something mjws repaired or worked around (a damaged kernel-cache entry, a fallback folder);
+    the CLI prints it as one ``mjws: warning:`` line."""
