@@ -86,3 +86,16 @@ def test_envelope_command(tmp_path, capsys) -> None:
     assert main(["envelope", "ur5e", "-o", str(tmp_path / "x.step")]) == 2
     assert "mesh format must be one of .stl, .ply, .obj, .glb" in capsys.readouterr().err
     assert not (tmp_path / "x.step").exists()
+
+
+def test_a_workspace_without_volume_has_no_envelope(write_spec) -> None:
+    """A planar two-joint arm sweeps a flat disc: no solid block to mesh — one clear error, not a
+    marching-cubes exception."""
+    spec = write_spec(
+        'name = "planar"\nconvention = "standard"\nlength_unit = "m"\nangle_unit = "deg"\n'
+        '[[joint]]\ntype = "revolute"\na = 0.4\nd = 0\nalpha = 0\nlimits = [-170, 170]\n'
+        '[[joint]]\ntype = "revolute"\na = 0.3\nd = 0\nalpha = 0\nlimits = [-150, 150]\n'
+    )
+    ws = mjws.sample_workspace(mjws.load_robot(spec), 2_000_000)
+    with pytest.raises(mjws.ArgumentError, match="no voxel block of the workspace is solid enough"):
+        ws.envelope()

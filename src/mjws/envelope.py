@@ -173,6 +173,12 @@ def envelope_mesh(ws: Workspace, *, sigma: float = 0.7, min_component: float = 1
         raise ArgumentError(f"{ws.robot}: the workspace is empty (no voxel reached): no envelope")
     field, corner = smoothed_occupancy(ws, sigma)
     level = iso_level(sigma)
+    if field.max() <= level:
+        raise ArgumentError(
+            f"{ws.robot}: no voxel block of the workspace is solid enough for an envelope at {ws.voxel_m:g} m "
+            f"(it is thinner than ~2 voxels, or {ws.samples:,} samples are too few): use more samples or a smaller "
+            "voxel"
+        )
     verts, faces, _, _ = measure.marching_cubes(
         field, level=level, spacing=(ws.voxel_m,) * 3, method="lewiner", allow_degenerate=False
     )

@@ -177,9 +177,14 @@ def _run_robot(
     if robot.name in PAPER_FRAME:
         paper_ws = sample_workspace(robot, samples, seed=seed, frame=PAPER_FRAME[robot.name])
         files.append(plot_frame_comparison(robot, ws, paper_ws, folder / "paper_frame.png"))
-    env = ws.envelope()
-    files.append(env.save(folder / "envelope.stl"))
-    files += draw_datasheet(robot, ws, folder, env)
+    env: Envelope | None = None
+    try:
+        env = ws.envelope()
+    except ArgumentError as exc:  # a workspace too thin (or too sparsely sampled) to have a solid envelope
+        warn(f"{exc} (no envelope.stl or data sheet; the renders show the sampled points)")
+    if env is not None:
+        files.append(env.save(folder / "envelope.stl"))
+        files += draw_datasheet(robot, ws, folder, env)
     times["plots"] = time.perf_counter() - t
     bar.update()
     t = time.perf_counter()
@@ -202,12 +207,10 @@ def _run_robot(
             files.append(render_dexterity(robot, dmap, folder / "render_dexterity.png", size=render_size))
     times["dexterity"] = time.perf_counter() - t
     bar.update()
-    metrics = {
-        **ws.metrics(),
-        **_claim_fields(robot, ws),
-        "envelope": env.metrics(),
-        "datasheet_mm": dimensions(robot, ws),
-    }
+    metrics = {**ws.metrics(), **_claim_fields(robot, ws)}
+    if env is not None:
+        metrics["envelope"] = env.metrics()
+        metrics["datasheet_mm"] = dimensions(robot, ws)
     if dmap is not None:
         metrics["dexterity"] = dmap.metrics()
     if paper_ws is not None:
