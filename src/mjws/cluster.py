@@ -19,11 +19,13 @@ from typing import Any, TypeVar
 
 from mjws.errors import ArgumentError
 
-__all__ = ["CHUNK", "chunks", "connect", "map_chunks"]
+__all__ = ["CHUNK", "chunks", "connect", "map_chunks", "workers"]
 
 T = TypeVar("T")
 
-CHUNK = 1 << 22  # samples per task: ~0.1 s of a worker's kernel, large against Dask's ~1 ms per task
+# Samples per task: ~0.7 s of a single-threaded worker's kernel, against ~50 ms of a task's own cost (fresh
+# accumulators, and sending a grid of a few MB back to the client; benchmarks/scale.py).
+CHUNK = 1 << 24
 
 
 def connect(scheduler: str) -> Any:
@@ -52,10 +54,17 @@ def chunks(start: int, stop: int, size: int | None = None) -> list[tuple[int, in
     return [(a, min(a + step, stop)) for a in range(start, stop, step)]
 
 
-def map_chunks(client: Any, fn: Callable[..., T], start: int, stop: int, *shared: Any) -> list[T]:
+def workers(client: Any) -> int:
+    """The number of workers the client's scheduler has now (at least 1)."""
+    return max(1, len(client.scheduler_info().get("workers", {})))
+
+
+def map_chunks(
+    client: Any, fn: Callable[..., T], start: int, stop: int, *shared: Any, size: int | None = None
+) -> list[T]:
     """``fn(a, b, *shared)`` for each chunk ``[a, b)`` of ``[start, stop)`` on the client's workers; the results
     in chunk order. ``shared`` is sent to every worker once (scattered without hashing, so that a later call
     with equal data never shares a key the scheduler is releasing)."""
     futures = [client.scatter(x, broadcast=True, hash=False) if x is not None else None for x in shared]
-    tasks = [client.submit(fn, a, b, *futures, pure=False) for a, b in chunks(start, stop)]
+    tasks = [client.submit(fn, a, b, *futures, pure=False) for a, b in chunks(start, stop, size)]
     return list(client.gather(tasks))

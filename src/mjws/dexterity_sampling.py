@@ -123,6 +123,10 @@ def dexterity_map(
         nonlocal drawn
         while n > 0:
             step = min(n, _CALL)
+            if client is not None:  # a few chunks per worker in each call
+                from mjws.cluster import CHUNK, workers
+
+                step = min(n, CHUNK * 2 * workers(client))
             if client is not None:
                 from mjws.cluster import map_chunks
 
@@ -210,7 +214,7 @@ def run_dexterity_kernel(start: int, stop: int, robot: Robot, how: tuple[Any, ..
     """Samples ``start … stop − 1`` into fresh accumulators (a cluster worker's chunk), merged over threads;
     ``how`` = (kernel kind, frame, layout, cells, words per cell)."""
     kind, frame, layout, size, nw = how
-    acc = [_Cells(size, nw) for _ in range(num_threads())]
+    acc = [_Cells(size, nw)]  # one kernel thread: Dask runs one task per worker thread
     _threads(_kernel(robot, kind, frame, layout), start, stop, args, acc)
     for c in acc[1:]:
         acc[0].merge(c)

@@ -34,11 +34,20 @@ class Sampler:
     """Draws samples ``0, 1, 2, …`` of one seed's streams into a voxel grid, in order."""
 
     def __init__(
-        self, robot: Robot, frame: int | None, seed: int, voxel: float, client: Any = None, *, capture: bool = True
+        self,
+        robot: Robot,
+        frame: int | None,
+        seed: int,
+        voxel: float,
+        client: Any = None,
+        *,
+        capture: bool = True,
+        threads: int | None = None,
     ) -> None:
         """Checks, before allocating anything, that every buffer fits the memory budget
         (:func:`mjws.limits.check_memory`); ``capture=False`` for a sampler that never captures; ``client``: a
-        ``dask.distributed`` client on whose workers each draw runs as chunks (:mod:`mjws.cluster`)."""
+        ``dask.distributed`` client on whose workers each draw runs as chunks (:mod:`mjws.cluster`); ``threads``:
+        kernel threads (default :func:`mjws.jit.num_threads`)."""
         self.robot = robot
         self.frame = frame
         self.seed = seed
@@ -55,7 +64,7 @@ class Sampler:
         kinds = [robot.joints[i].type for i in robot.free]
         self.sig = np.array([2.5 * voxel / robot.reach_bound() if t == "revolute" else 2.5 * voxel for t in kinds])
         self.center = np.ascontiguousarray(robot.base[:3, 3])
-        self.threads = num_threads()
+        self.threads = threads or num_threads()
         self.sweep = plan(robot, frame, self.geometry)
         check_memory(*self.memory(capture), self._memory_hint(capture))
         self.grids = [np.zeros(self.geometry.size, dtype=np.uint32) for _ in range(self.threads)]
@@ -177,8 +186,9 @@ class Sampler:
 
         start, stop = self.drawn, self.drawn + n
         prev = self.counts() if capture else None
+        # Capturing chunks stay at a kernel call's quarter: their capture buffers grow with the chunk.
         parts = map_chunks(self.client, _chunk, start, stop, self.robot, (self.frame, self.seed, self.voxel, method,
-                           capture), seeds, prev)  # fmt: skip
+                           capture), seeds, prev, size=CALL // 4 if capture else None)  # fmt: skip
         new_v, new_q = [], []
         for part in parts:
             self.grids[0] += part["grid"]
@@ -212,6 +222,10 @@ class Sampler:
     ) -> None:
         """Draws ``n`` samples in kernel calls of at most :data:`CALL` (a quarter when capturing)."""
         step_max = CALL // 4 if capture else CALL
+        if self.client is not None:  # a few chunks per worker in each call, so that all of them work
+            from mjws.cluster import CHUNK, workers
+
+            step_max = (CALL // 4 if capture else CHUNK) * 2 * workers(self.client)
         left = n
         while left > 0:
             step = min(step_max, left)
@@ -277,7 +291,7 @@ def merge_cells(into: dict[str, npt.NDArray], other: dict[str, npt.NDArray]) -> 
 def _chunk(a: int, b: int, robot: Robot, how: tuple[Any, ...], seeds: ArrayF | None, prev: ArrayU32 | None) -> dict:
     """On a cluster worker: samples ``a … b − 1`` into a fresh sampler; its accumulators."""
     frame, seed, voxel, method, capture = how
-    s = Sampler(robot, frame, seed, voxel)
+    s = Sampler(robot, frame, seed, voxel, threads=1)  # Dask runs one task per worker thread
     s.drawn = a
     s.draw(b - a, method, capture=capture, seeds=seeds, prev=prev)
     return {"grid": s.counts(), "best": s.best, "best_q": s.best_q, "mn": s.mn, "mx": s.mx, "reach2": s.reach2,
