@@ -28,8 +28,8 @@ def client():
     c.wait_for_workers(2, timeout=60)
     yield c
     lc = c.cluster
-    c.close()
-    lc.close()
+    c.close(timeout=30)
+    lc.close(timeout=30)
 
 
 def _same_workspace(a, b) -> None:
@@ -79,7 +79,16 @@ def test_a_worker_killed_mid_run_changes_nothing(client, monkeypatch) -> None:
 
     t0 = time.perf_counter()
     threading.Thread(target=kill, daemon=True).start()
-    remote = mjws.sample_workspace(robot, n, seed=6, method="uniform", points=0, client=client)
+    out: dict = {}
+
+    def run() -> None:
+        out["ws"] = mjws.sample_workspace(robot, n, seed=6, method="uniform", points=0, client=client)
+
+    worker = threading.Thread(target=run, daemon=True)  # a hang fails the test instead of stalling the suite
+    worker.start()
+    worker.join(timeout=180)
+    assert "ws" in out, "the run did not finish within 180 s of a worker's death"
+    remote = out["ws"]
     done = time.perf_counter()
     assert "at" in killed and t0 < killed["at"] < done  # the worker died while the run was going on
     _same_workspace(local, remote)

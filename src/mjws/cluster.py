@@ -63,8 +63,13 @@ def map_chunks(
     client: Any, fn: Callable[..., T], start: int, stop: int, *shared: Any, size: int | None = None
 ) -> list[T]:
     """``fn(a, b, *shared)`` for each chunk ``[a, b)`` of ``[start, stop)`` on the client's workers; the results
-    in chunk order. ``shared`` is sent to every worker once (scattered without hashing, so that a later call
-    with equal data never shares a key the scheduler is releasing)."""
-    futures = [client.scatter(x, broadcast=True, hash=False) if x is not None else None for x in shared]
+    in chunk order. ``shared`` enters the graph once, as the argument of a task that returns it (not scattered:
+    scattered data dies with its worker and cannot be recomputed, and a broadcast to a dying worker can wait
+    forever), so a lost worker's copy is simply recomputed from the graph."""
+    futures = [client.submit(_same, x, pure=False) if x is not None else None for x in shared]
     tasks = [client.submit(fn, a, b, *futures, pure=False) for a, b in chunks(start, stop, size)]
     return list(client.gather(tasks))
+
+
+def _same(x: T) -> T:
+    return x
