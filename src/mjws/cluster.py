@@ -19,7 +19,7 @@ from typing import Any, TypeVar
 
 from mjws.errors import ArgumentError
 
-__all__ = ["CHUNK", "chunks", "connect", "map_chunks", "workers"]
+__all__ = ["CHUNK", "call_size", "chunks", "connect", "map_chunks", "workers"]
 
 T = TypeVar("T")
 
@@ -57,6 +57,11 @@ def chunks(start: int, stop: int, size: int | None = None) -> list[tuple[int, in
 def workers(client: Any) -> int:
     """The number of workers the client's scheduler has now (at least 1)."""
     return max(1, len(client.scheduler_info().get("workers", {})))
+
+
+def call_size(client: Any, chunk: int | None = None) -> int:
+    """Samples per sampler call on a cluster: two chunks (default :data:`CHUNK`) per worker, so all work."""
+    return (chunk or CHUNK) * 2 * workers(client)
 
 
 def map_chunks(

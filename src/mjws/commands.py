@@ -191,12 +191,10 @@ def _workspace(args: argparse.Namespace, robot: Robot, bar: Any, update: Any, cl
 
 
 def cmd_envelope(args: argparse.Namespace) -> int:
-    from mjws.envelope import FORMATS
+    from mjws.envelope import check_mesh_path
 
     robot = load_robot(args.robot)
-    out = Path(args.output)
-    if out.suffix.lower() not in FORMATS:
-        raise ArgumentError(f"{out}: mesh format must be one of {', '.join(FORMATS)}, got {out.suffix or 'none'!r}")
+    out = check_mesh_path(args.output)  # before the run, like the path itself
     check_output_file(out)
     bar, update = progress_bar(f"{robot.name} workspace")
     try:

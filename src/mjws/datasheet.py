@@ -35,6 +35,7 @@ if TYPE_CHECKING:
 __all__ = ["dimensions", "draw_datasheet"]
 
 _INK, _FILL, _DIM = "#1f2d3d", "#cfe0f3", "#b03a2e"
+_BOX = {"facecolor": "white", "edgecolor": "none", "pad": 1.0}  # a dimension's label, legible over the lines
 
 
 def _plane(robot: Robot) -> tuple[ArrayF, ArrayF, ArrayF, ArrayF]:
@@ -55,12 +56,12 @@ def dimensions(robot: Robot, ws: Workspace) -> dict[str, float]:
     c, a, _, _ = _plane(robot)
     shoulder = references(robot).shoulder(robot, robot.home)[0]
     pts = ws.points
-    along = pts @ a
     radial = np.linalg.norm((pts - c) - np.outer((pts - c) @ a, a), axis=1)
     # The extremes along the axis: the kernel's bounding box where the axis is the mounting z, else the points'.
     if np.allclose(a, [0.0, 0.0, 1.0], atol=1e-12):
         top, bottom = ws.bbox_max_m[2], ws.bbox_min_m[2]
     else:  # pragma: no cover - every bundled arm turns joint 1 about z
+        along = pts @ a
         top, bottom = float(along.max()), float(along.min())
     return {
         "shoulder_reach_mm": 1000.0 * (ws.shoulder_reach_m if ws.shoulder_reach_m is not None else ws.max_reach_m),
@@ -81,11 +82,11 @@ def _joint1_range(robot: Robot) -> float:
     return hi - lo
 
 
-def _dim(ax: Axes, p0: ArrayF, p1: ArrayF, label: str, offset: tuple[float, float] = (0.0, 0.0)) -> None:
+def _dim(ax: Axes, p0: ArrayF, p1: ArrayF, label: str) -> None:
+    """A dimension line with arrows at both ends and its label at the middle."""
     ax.annotate("", xy=tuple(p1), xytext=tuple(p0), arrowprops={"arrowstyle": "<|-|>", "color": _DIM, "lw": 1.2})
-    mid = (np.asarray(p0) + np.asarray(p1)) / 2 + np.asarray(offset)
-    ax.text(mid[0], mid[1], label, color=_DIM, fontsize=9, ha="center", va="center",
-            bbox={"facecolor": "white", "edgecolor": "none", "pad": 1.0})  # fmt: skip
+    mid = (np.asarray(p0) + np.asarray(p1)) / 2
+    ax.text(mid[0], mid[1], label, color=_DIM, fontsize=9, ha="center", va="center", bbox=_BOX)
 
 
 def _side(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float]) -> Figure:
@@ -108,19 +109,23 @@ def _side(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float]) ->
     ang = math.radians(35.0)
     _dim(ax, np.array([sh, sv]), np.array([sh + r * math.cos(ang), sv + r * math.sin(ang)]), f"R {r:.0f}")
     right = sh + r * 1.08
-    _dim(ax, np.array([right, sv]), np.array([right, sv + dims["above_shoulder_mm"]]),
-         f"{dims['above_shoulder_mm']:.0f}", (0.0, 0.0))  # fmt: skip
-    _dim(ax, np.array([right, sv]), np.array([right, sv - dims["below_shoulder_mm"]]),
-         f"{dims['below_shoulder_mm']:.0f}", (0.0, 0.0))  # fmt: skip
+    for key, sign in (("above_shoulder_mm", 1.0), ("below_shoulder_mm", -1.0)):
+        _dim(ax, np.array([right, sv]), np.array([right, sv + sign * dims[key]]), f"{dims[key]:.0f}")
     ax.axhline(sv, color=_DIM, lw=0.6, ls=":")
     ax.axvline(0.0, color=_INK, lw=0.6, ls="-.")
+    _finish(ax, "distance from joint 1's axis, in the plane of the arm at home (mm)", "height (mm, mounting frame)",
+            f"{robot.name}: work envelope, side view (section through joint 1's axis)")  # fmt: skip
+    return fig
+
+
+def _finish(ax: Axes, xlabel: str, ylabel: str, title: str) -> None:
+    """The frame both views share: equal scale, labels, title, legend, a light grid."""
     ax.set_aspect("equal")
-    ax.set_xlabel("distance from joint 1's axis, in the plane of the arm at home (mm)")
-    ax.set_ylabel("height (mm, mounting frame)")
-    ax.set_title(f"{robot.name}: work envelope, side view (section through joint 1's axis)", fontsize=11)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=11)
     ax.legend(loc="lower left", fontsize=8)
     ax.grid(True, lw=0.3, alpha=0.5)
-    return fig
 
 
 def _top(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float]) -> Figure:
@@ -166,16 +171,10 @@ def _top(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float]) -> 
         mid = math.radians((start + stop) / 2)
         label = f"joint 1: {width:.0f}°"
         x, y = cx + 0.45 * rh * math.cos(mid + 0.5), cy + 0.45 * rh * math.sin(mid + 0.5)
-        ax.text(x, y, label, color=_DIM, fontsize=9, ha="center", va="center",
-                bbox={"facecolor": "white", "edgecolor": "none", "pad": 1.0})  # fmt: skip
+        ax.text(x, y, label, color=_DIM, fontsize=9, ha="center", va="center", bbox=_BOX)
     else:
         ax.text(cx, cy + 1.05 * rh, "joint 1: full turn", color=_DIM, fontsize=9, ha="center")
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (mm, mounting frame)")
-    ax.set_ylabel("y (mm)")
-    ax.set_title(f"{robot.name}: work envelope, top view", fontsize=11)
-    ax.legend(loc="lower left", fontsize=8)
-    ax.grid(True, lw=0.3, alpha=0.5)
+    _finish(ax, "x (mm, mounting frame)", "y (mm)", f"{robot.name}: work envelope, top view")
     return fig
 
 

@@ -98,16 +98,11 @@ def dexterity_map(
     threads = num_threads()
     out_cells = geo.shape[0] * geo.shape[1] * geo.shape[2] if layout == "sectors" else 0
     need = (threads * size + out_cells) * (nw * 8 + 44)  # bits, and hits/manipulability/condition per cell
-    if need > MAX_MAP_BYTES:
-        raise ArgumentError(
-            f"a {voxel} m map of {part.cells} orientation cells needs {need / 2**30:.1f} GiB "
-            f"({threads} threads × {size} cells × {nw * 8 + 44} B); more than {MAX_MAP_BYTES / 2**30:.0f} GiB: "
-            "use a larger voxel, fewer directions or rolls, or fewer threads (MJWS_NUM_THREADS)"
-        )
     check_memory(
         need,
-        f"a {voxel:g} m map ({threads} threads × {size} cells × {nw * 8 + 44} B)",
+        f"a {voxel:g} m map of {part.cells} orientation cells ({threads} threads × {size} cells × {nw * 8 + 44} B)",
         "use a larger voxel, fewer directions or rolls, or fewer threads (MJWS_NUM_THREADS)",
+        cap=(MAX_MAP_BYTES, f"the {MAX_MAP_BYTES / 2**30:.0f} GiB bound of a dexterity map"),
     )
     kind = f"dx-{layout}"
     acc = [_Cells(size, nw) for _ in range(threads)]
@@ -124,9 +119,9 @@ def dexterity_map(
         while n > 0:
             step = min(n, _CALL)
             if client is not None:  # a few chunks per worker in each call
-                from mjws.cluster import CHUNK, workers
+                from mjws.cluster import call_size
 
-                step = min(n, CHUNK * 2 * workers(client))
+                step = min(n, call_size(client))
             if client is not None:
                 from mjws.cluster import map_chunks
 

@@ -38,7 +38,7 @@ if TYPE_CHECKING:
 
     from mjws.workspace import Workspace
 
-__all__ = ["FORMATS", "Envelope", "envelope_mesh", "smoothed_occupancy"]
+__all__ = ["FORMATS", "Envelope", "check_mesh_path", "envelope_mesh", "smoothed_occupancy"]
 
 FORMATS = (".stl", ".ply", ".obj", ".glb")
 _PAD = 3
@@ -99,10 +99,8 @@ class Envelope:
         ``units`` ``"m"`` or ``"mm"`` scales the vertices; the units and the frame are written into the
         file's header where the format has one (STL's 80 bytes, PLY and OBJ comments, glTF's extras).
         """
-        p = Path(path)
+        p = check_mesh_path(path)
         suffix = p.suffix.lower()
-        if suffix not in FORMATS:
-            raise ArgumentError(f"{p}: mesh format must be one of {', '.join(FORMATS)}, got {suffix or 'none'!r}")
         if units not in ("m", "mm"):
             raise ArgumentError(f"units must be 'm' or 'mm', got {units!r}")
         mesh = self.trimesh()
@@ -135,6 +133,14 @@ def _as_bytes(exported: object) -> bytes:
     if isinstance(exported, bytes):
         return exported
     raise TypeError(f"unexpected export type {type(exported).__name__}")  # pragma: no cover
+
+
+def check_mesh_path(path: str | Path) -> Path:
+    """``path`` as a :class:`Path` if its suffix names a mesh format mjws writes (:data:`FORMATS`), else one line."""
+    p = Path(path)
+    if p.suffix.lower() not in FORMATS:
+        raise ArgumentError(f"{p}: mesh format must be one of {', '.join(FORMATS)}, got {p.suffix or 'none'!r}")
+    return p
 
 
 def smoothed_occupancy(ws: Workspace, sigma: float) -> tuple[ArrayF, ArrayF]:

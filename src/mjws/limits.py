@@ -147,15 +147,18 @@ def memory_budget() -> tuple[int, str]:
     return budget, why
 
 
-def check_memory(need: int, what: str, hint: str) -> None:
+def check_memory(need: int, what: str, hint: str, cap: tuple[int, str] | None = None) -> None:
     """Raises :class:`ArgumentError` before any allocation when ``need`` bytes exceed the budget.
 
     Args:
         need: Every buffer the run will hold at once [bytes].
         what: What needs it, with its breakdown (``"8 threads × 1.2e8 voxels × 8 B"``).
         hint: What to change.
+        cap: A tighter bound of the caller's own, and its name, where it is below the budget.
     """
     budget, why = memory_budget()
+    if cap is not None and cap[0] < budget:
+        budget, why = cap
     if need > budget:
         size = f"{need / 2**30:.1f} GiB" if need >= 2**30 else f"{need / 2**20:.0f} MiB"
         raise ArgumentError(f"{what} needs {size}, more than {why}: {hint}")

@@ -223,9 +223,9 @@ class Sampler:
         """Draws ``n`` samples in kernel calls of at most :data:`CALL` (a quarter when capturing)."""
         step_max = CALL // 4 if capture else CALL
         if self.client is not None:  # a few chunks per worker in each call, so that all of them work
-            from mjws.cluster import CHUNK, workers
+            from mjws.cluster import call_size
 
-            step_max = (CALL // 4 if capture else CHUNK) * 2 * workers(self.client)
+            step_max = call_size(self.client, CALL // 4 if capture else None)
         left = n
         while left > 0:
             step = min(step_max, left)
