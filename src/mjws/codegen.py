@@ -99,17 +99,18 @@ class Lin:
 def _sincos_lines(x: str, s: str, c: str) -> list[str]:
     """Straight-line, branch-free sin/cos of ``x`` (selects only, so it vectorises)."""
     return [
-        f"k_ = math.floor({x} * TWO_OVER_PI + 0.5)",
+        f"k_ = np.floor({x} * TWO_OVER_PI + 0.5)",
         f"r_ = ({x} - k_ * PIO2_1) - k_ * PIO2_1T",
         "z_ = r_ * r_",
         "sr_ = r_ + r_ * z_ * (S1 + z_ * (S2 + z_ * (S3 + z_ * (S4 + z_ * (S5 + z_ * S6)))))",
         "cr_ = 1.0 - 0.5 * z_ + z_ * z_ * (C1 + z_ * (C2 + z_ * (C3 + z_ * (C4 + z_ * (C5 + z_ * C6)))))",
-        "n_ = k_ - 4.0 * math.floor(k_ * 0.25)",
-        "odd_ = abs(n_ - 2.0) == 1.0",
-        "sa_ = cr_ if odd_ else sr_",
-        "ca_ = sr_ if odd_ else cr_",
-        f"{s} = -sa_ if n_ >= 2.0 else sa_",
-        f"{c} = -ca_ if abs(n_ - 1.5) < 1.0 else ca_",
+        # The quadrant n = k mod 4 turns (sin r, cos r) by n·π/2: sin(nπ/2) = 1 − |n − 1| and
+        # cos(nπ/2) = |n − 2| − 1 are exactly 0 or ±1, so the products below are exact.
+        "n_ = k_ - 4.0 * np.floor(k_ * 0.25)",
+        "sq_ = 1.0 - abs(n_ - 1.0)",
+        "cq_ = abs(n_ - 2.0) - 1.0",
+        f"{s} = sq_ * cr_ + cq_ * sr_",
+        f"{c} = cq_ * cr_ - sq_ * sr_",
     ]
 
 

@@ -68,7 +68,7 @@ _VOXEL = [
 _ANGLES = [
     *atan2_lines("math.sqrt(max((1.0 - dd_z2) * (1.0 + dd_z2), 0.0))", "dd_z2", "th"),
     *atan2_lines("dd_z1", "dd_z0", "ph"),
-    "ph -= TWO_PI * math.floor(ph / TWO_PI)",
+    "ph -= TWO_PI * np.floor(ph / TWO_PI)",
     "rn = math.sqrt(dd_z0 * dd_z0 + dd_z1 * dd_z1)",
     "rx = -dd_z1 / rn if rn > 1e-9 else 1.0",
     "ry = dd_z0 / rn if rn > 1e-9 else 0.0",
@@ -77,7 +77,7 @@ _ANGLES = [
     "cy = -rx * dd_x2",
     "cz = rx * dd_x1 - ry * dd_x0",
     *atan2_lines("cx * dd_z0 + cy * dd_z1 + cz * dd_z2", "rx * dd_x0 + ry * dd_x1", "ro"),
-    "ro -= TWO_PI * math.floor(ro / TWO_PI)",
+    "ro -= TWO_PI * np.floor(ro / TWO_PI)",
 ]
 
 # The (direction cell, roll bin) from those angles, and its bit: the second loop (gathers, scatter).
@@ -229,7 +229,7 @@ def dexterity_source(robot: Robot, frame: int | None, layout: str = "voxels") ->
         first += [
             *atan2_lines("w", "u", "az"),
             f"az -= {s1!r} * x0",
-            "az -= TWO_PI * math.floor(az / TWO_PI)",
+            "az -= TWO_PI * np.floor(az / TWO_PI)",
             "v += min(int(az * (nx / TWO_PI)), nx - 1) * (ny * nz)",
         ]
     first += [

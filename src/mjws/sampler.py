@@ -70,7 +70,8 @@ class Sampler:
         self.grids = [np.zeros(self.geometry.size, dtype=np.uint32) for _ in range(self.threads)]
         self.cells = [self._cells() for _ in range(self.threads)]
         self.reach2 = np.full(4, -1.0)  # max squared distances: shoulder, axis 1, wrist centre, its axis 1
-        self.no_prev = np.zeros(1, dtype=np.uint32)
+        self.no_bits = np.zeros(1, dtype=np.uint8)
+        self.no_marks = np.zeros(1, dtype=np.uint32)
         self.best = (-1.0, -1)
         self.best_q = np.zeros(robot.dof)
         self.mn = np.full(3, np.inf)
@@ -111,10 +112,9 @@ class Sampler:
         }
 
     def _kernel(self, method: str) -> Callable[..., None]:
-        joint = self.sweep.joint
-        return robot_kernel(
-            self.robot, f"ws_{method}", self.frame, lambda r, f: workspace_source(r, f, method, joint), "ws"
-        )
+        sp = self.sweep
+        return robot_kernel(self.robot, f"ws_{method}", self.frame,
+                            lambda r, f: workspace_source(r, f, method, sp.joint, sp.mode, sp.ncut), "ws")  # fmt: skip
 
     def draw(
         self,
@@ -123,10 +123,11 @@ class Sampler:
         *,
         capture: bool = False,
         seeds: ArrayF | None = None,
-        prev: ArrayU32 | None = None,
+        sparse: npt.NDArray[np.uint8] | None = None,
     ) -> None:
-        """Draws the next ``n`` samples (indices ``drawn … drawn + n - 1``); ``prev``: the counts the capture
-        rule reads (default: this sampler's own; a worker's chunk gets the client's)."""
+        """Draws the next ``n`` samples (indices ``drawn … drawn + n - 1``); ``sparse``: the bits of the voxels
+        the capture rule takes samples of (:meth:`sparse_bits`; default: this sampler's own; a worker's chunk
+        gets the client's)."""
         if self.client is not None:
             self._draw_on_cluster(n, method, capture, seeds)
             return
@@ -138,17 +139,18 @@ class Sampler:
         stats = np.zeros((self.threads, WS_STATS + dof))
         seed_arr = np.ascontiguousarray(seeds.reshape(-1) if seeds is not None else np.zeros(dof))
         nseeds = max(1, len(seed_arr) // dof)
+        size = self.geometry.size
         if not capture:
-            prev = self.no_prev
-        elif prev is None:
-            prev = self.counts()
-        capmax = min(per, prev.size) if capture else 0
+            sparse = self.no_bits
+        elif sparse is None:
+            sparse = self.sparse_bits()
+        capmax = min(per, size) if capture else 0
         cap_v = np.zeros((self.threads, max(capmax, 1)), dtype=np.int64)
         cap_q = np.zeros((self.threads, max(capmax, 1) * dof))
         if capture and not self.marks:
-            self.marks = [np.zeros(prev.size, dtype=np.uint32) for _ in range(self.threads)]
+            self.marks = [np.zeros(size, dtype=np.uint32) for _ in range(self.threads)]
         self.call_id += 1
-        marks = self.marks or [self.no_prev] * self.threads
+        marks = self.marks or [self.no_marks] * self.threads
         key = self.key_perturb if method == "perturb" else self.key
         nx, ny, nz = self.geometry.shape
         origin, inv = self.geometry.origin, 1.0 / self.voxel
@@ -158,9 +160,9 @@ class Sampler:
             a, b = spans[t]
             if b > a:
                 kernel(key, self.shifts, seed_arr, nseeds, self.sig, a, b, self.lo, self.span, origin, inv,
-                       nx, ny, nz, self.grids[t], prev, self.center, stats[t], cap_v[t], cap_q[t], capmax,
-                       marks[t], np.uint32(self.call_id), sp.mode, sp.axis, sp.c2, sp.n1, sp.n2, sp.o1, sp.o2,
-                       float(sp.direction), sp.ncut, *(self.cells[t][k] for k in _ARRAYS))  # fmt: skip
+                       nx, ny, nz, self.grids[t], sparse, self.center, stats[t], cap_v[t], cap_q[t], capmax,
+                       marks[t], np.uint32(self.call_id), sp.axis, sp.c2, sp.n1, sp.n2, sp.o1, sp.o2,
+                       float(sp.direction), *(self.cells[t][k] for k in _ARRAYS))  # fmt: skip
 
         def work_range(a: int, b: int) -> None:
             for t in range(a, b):
@@ -185,10 +187,10 @@ class Sampler:
         from mjws.cluster import map_chunks
 
         start, stop = self.drawn, self.drawn + n
-        prev = self.counts() if capture else None
+        sparse = self.sparse_bits() if capture else None
         # Capturing chunks stay at a kernel call's quarter: their capture buffers grow with the chunk.
         parts = map_chunks(self.client, _chunk, start, stop, self.robot, (self.frame, self.seed, self.voxel, method,
-                           capture), seeds, prev, size=CALL // 4 if capture else None)  # fmt: skip
+                           capture), seeds, sparse, size=CALL // 4 if capture else None)  # fmt: skip
         new_v, new_q = [], []
         for part in parts:
             self.grids[0] += part["grid"]
@@ -272,6 +274,11 @@ class Sampler:
         ext = out["ext"].reshape(n, self.sweep.ncut, 2)
         return {"lo": ext[..., 0], "hi": ext[..., 1]}
 
+    def sparse_bits(self) -> npt.NDArray[np.uint8]:
+        """One bit per voxel (little-endian within each byte): hit at most 3 times so far, the voxels whose
+        samples the capture rule takes. 1/32 of the counts' size, so the kernel's test stays in cache."""
+        return np.packbits(self.counts() <= 3, bitorder="little")
+
     def counts(self) -> ArrayU32:
         """The summed hit count of each voxel (flat)."""
         total = self.grids[0].copy()
@@ -288,11 +295,13 @@ def merge_cells(into: dict[str, npt.NDArray], other: dict[str, npt.NDArray]) -> 
     np.maximum(mine[..., 1], theirs[..., 1], out=mine[..., 1])
 
 
-def _chunk(a: int, b: int, robot: Robot, how: tuple[Any, ...], seeds: ArrayF | None, prev: ArrayU32 | None) -> dict:
+def _chunk(
+    a: int, b: int, robot: Robot, how: tuple[Any, ...], seeds: ArrayF | None, sparse: npt.NDArray[np.uint8] | None
+) -> dict:
     """On a cluster worker: samples ``a … b − 1`` into a fresh sampler; its accumulators."""
     frame, seed, voxel, method, capture = how
     s = Sampler(robot, frame, seed, voxel, threads=1)  # Dask runs one task per worker thread
     s.drawn = a
-    s.draw(b - a, method, capture=capture, seeds=seeds, prev=prev)
+    s.draw(b - a, method, capture=capture, seeds=seeds, sparse=sparse)
     return {"grid": s.counts(), "best": s.best, "best_q": s.best_q, "mn": s.mn, "mx": s.mx, "reach2": s.reach2,
             "cells": s.raw_cells(), "captures": s.captures[-1] if capture else None}  # fmt: skip

@@ -5,6 +5,13 @@ distance of the sampled point from DH frame 0, from the shoulder, from joint 1's
 wrist centre (:mod:`mjws.references`), and marks the cells the continuum volume is estimated
 from (:mod:`mjws.continuum`): the sampled point in coordinates of the sweep joint's axis, with
 that joint's own motion taken out.
+
+Layout (per block of :data:`_B` samples): a first loop that LLVM vectorises does everything
+that is arithmetic — draw, chain, reaches, the voxel and sweep-cell indices, the angles — and
+keeps its reductions (extremes, the farthest sample) per lane, so it has no loop-carried
+dependence; a second, scalar loop only scatters into the grid and the sweep cells, so that many
+samples' cache misses are in flight at once. Joint values are not stored: the few samples that
+need theirs (the farthest one, captures) draw them again from their index.
 """
 
 from __future__ import annotations
@@ -26,46 +33,68 @@ _B = 512
 #: stats: [max r² from DH frame 0, its index, min xyz, max xyz, captures, overflow, max shoulder r²,
 #: max horizontal ρ², max wrist-centre r² from the shoulder, max wrist-centre ρ²] (+ dof: the farthest q)
 WS_STATS = 14
+# Per-lane reductions of the first loop (rows of the float scratch ``sc``), in this order:
+_LANES = ("best", "rs2", "rh2", "rw2", "rwh2", "mnx", "mny", "mnz", "mxx", "mxy", "mxz")
+_LANE_INIT = (-1.0, -1.0, -1.0, -1.0, -1.0, "np.inf", "np.inf", "np.inf", "-np.inf", "-np.inf", "-np.inf")
+_ANG = len(_LANES)  # first row of the angles the scatter loop reads
 
-
-# The sweep cells (mode 1: full turn; 2: partial turn, angle bins; 3: slide, extent along the axis).
-_SWEEP_COORDS = [  # first loop (vectorised): the point in the sweep joint's axis coordinates
-    "sw_x = rr_p0 - axis[0]",
-    "sw_y = rr_p1 - axis[1]",
-    "sw_z = rr_p2 - axis[2]",
-    "sw_zeta = sw_x * axis[3] + sw_y * axis[4] + sw_z * axis[5]",
-    "sw_u = sw_x * axis[6] + sw_y * axis[7] + sw_z * axis[8]",
-    "sw_w = sw_x * axis[9] + sw_y * axis[10] + sw_z * axis[11]",
-    "sw_rho = math.sqrt(sw_u * sw_u + sw_w * sw_w)",
-    *atan2_lines("sw_w", "sw_u", "sw_phi"),
+# The sweep joint's axis coordinates of the point (the parameters hoisted to ``ax0 … ax11``).
+_SWEEP_COORDS = [
+    "sw_x = rr_p0 - ax0",
+    "sw_y = rr_p1 - ax1",
+    "sw_z = rr_p2 - ax2",
+    "sw_zeta = sw_x * ax3 + sw_y * ax4 + sw_z * ax5",
+    "sw_u = sw_x * ax6 + sw_y * ax7 + sw_z * ax8",
+    "sw_w = sw_x * ax9 + sw_y * ax10 + sw_z * ax11",
 ]
-_SW = ("sw_zeta", "sw_u", "sw_w", "sw_rho", "sw_phi")  # rows 5–9 of the per-sample scratch ``rs``
 
-# The sweep cells (mode 1: full turn; 2: partial turn, angle bins; 3: slide, extent along the axis).
-_SWEEP = [
-    *[f"{name} = rs[{(5 + r) * _B} + j]" for r, name in enumerate(_SW)],
-    f"q0 = sdir * rs[{4 * _B} + j]",
-    "if mode == 3:",
-    "    i1 = min(max(int((sw_u - o1) * inv_c2), 0), n1 - 1)",
-    "    i2 = min(max(int((sw_w - o2) * inv_c2), 0), n2 - 1)",
-    "    cell = i1 * n2 + i2",
-    "    ext[2 * cell] = min(ext[2 * cell], sw_zeta - q0)",
-    "    ext[2 * cell + 1] = max(ext[2 * cell + 1], sw_zeta - q0)",
-    "else:",
-    "    i1 = min(int(sw_rho * inv_c2), n1 - 1)",
-    "    i2 = min(max(int((sw_zeta - o2) * inv_c2), 0), n2 - 1)",
-    "    cell = i1 * n2 + i2",
-    "    if mode == 1:",
-    "        cells[cell] = 1",
-    "    else:",
-    "        phi = sw_phi - q0",
-    "        e = 2 * ncut * cell",  # per cut k: min and max of the angle measured from 2πk/ncut (float32)
-    "        for k in range(ncut):",
-    "            a = phi - k * (TWO_PI / ncut)",
-    "            a -= TWO_PI * math.floor(a / TWO_PI)",
-    "            ext[e + 2 * k] = min(ext[e + 2 * k], a)",
-    "            ext[e + 2 * k + 1] = max(ext[e + 2 * k + 1], a)",
-]
+
+def _row(r: int) -> str:
+    return f"sc[{r * _B} + j]"
+
+
+def _sweep_first(mode: int, ncut: int) -> list[str]:
+    """First-loop lines: the sweep cell (``si`` row 1) and the values its scatter takes (``sc`` rows from
+    :data:`_ANG`). Mode 1: full turn, the (ρ, ζ) cell; 2: partial turn, per cut k the angle ``φ − s·q``
+    measured from ``2πk/ncut`` in ``[0, 2π)``; 3: slide, the extent ``ζ − s·q`` in the (u, w) cell."""
+    if mode == 0:
+        return []
+    out = [*_SWEEP_COORDS, "q0 = sdir * qsw"]
+    if mode == 3:
+        return [
+            *out,
+            "i1 = min(max(int((sw_u - o1) * inv_c2), 0), n1 - 1)",
+            "i2 = min(max(int((sw_w - o2) * inv_c2), 0), n2 - 1)",
+            f"si[{_B} + j] = 2 * (i1 * n2 + i2)",
+            f"{_row(_ANG)} = sw_zeta - q0",
+        ]
+    out += [
+        "sw_rho = math.sqrt(sw_u * sw_u + sw_w * sw_w)",
+        "i1 = min(int(sw_rho * inv_c2), n1 - 1)",
+        "i2 = min(max(int((sw_zeta - o2) * inv_c2), 0), n2 - 1)",
+    ]
+    if mode == 1:
+        return [*out, f"si[{_B} + j] = i1 * n2 + i2"]
+    out += [*atan2_lines("sw_w", "sw_u", "sw_phi"), f"si[{_B} + j] = {2 * ncut} * (i1 * n2 + i2)", "phi = sw_phi - q0"]
+    for k in range(ncut):
+        out += [f"a = phi - {k * 2.0 / ncut!r} * PI", f"{_row(_ANG + k)} = a - TWO_PI * np.floor(a * INV_TWO_PI)"]
+    return out
+
+
+def _sweep_scatter(mode: int, ncut: int) -> list[str]:
+    """Scatter-loop lines for the sweep cells (``ext`` is ``float32``: the stored extreme is the rounded one)."""
+    if mode == 0:
+        return []
+    if mode == 1:
+        return [f"cells[si[{_B} + j]] = 1"]
+    out = [f"e = si[{_B} + j]"]
+    for k in range(ncut if mode == 2 else 1):
+        out += [
+            f"fa = np.float32({_row(_ANG + k)})",
+            f"ext[e + {2 * k}] = min(ext[e + {2 * k}], fa)",
+            f"ext[e + {2 * k + 1}] = max(ext[e + {2 * k + 1}], fa)",
+        ]
+    return out
 
 
 def _point(M: list[list[Lin]], local: list[float]) -> list[str]:
@@ -79,22 +108,30 @@ def _point(M: list[list[Lin]], local: list[float]) -> list[str]:
     return out
 
 
-def _draw(robot: Robot, method: str) -> list[str]:
+def _draw(robot: Robot, method: str, seed: str | None = None) -> list[str]:
+    """Lines drawing ``x0 … x{dof-1}`` of sample ``i`` (the limits and steps hoisted to ``lo_k``, ``span_k``,
+    ``sig_k``). ``seed``: for ``"perturb"`` in the first loop, the source of joint k of the sample's seed
+    configuration (``{k}`` in it), read from the block's scratch; else it is read from ``seeds`` (an integer
+    remainder per sample would keep the loop from vectorising)."""
     dof = robot.dof
     unit = streams.unit_source("z")
-    draw = ["sd = (i % nseeds) * " + str(dof)] if method == "perturb" else []
+    if seed is None:
+        seed = f"seeds[(i % nseeds) * {dof} + {{k}}]"
+    draw = {"perturb": [streams.counter_source("i", 2 * dof)], "uniform": [streams.counter_source("i", dof)]}.get(
+        method, []
+    )
     for k in range(dof):
         if method == "kronecker":
-            draw += [f"z = shifts[{k}] + np.uint64(i) * ALPHA{k}", f"x{k} = lo[{k}] + span[{k}] * {unit}"]
-        elif method == "perturb":
-            draw += [*streams.mix_source(f"2 * (i * {dof} + {k}) + 1"), f"u1 = {unit}"]
-            draw += [*streams.mix_source(f"2 * (i * {dof} + {k}) + 2"), f"u2 = {unit}"]
+            draw += [f"z = shifts[{k}] + np.uint64(i) * ALPHA{k}", f"x{k} = lo_{k} + span_{k} * {unit}"]
+        elif method == "perturb":  # counters 2·(i·dof + k) + 1 and + 2
+            draw += [*streams.mix_step_source(2 * k + 1), f"u1 = {unit}"]
+            draw += [*streams.mix_step_source(2 * k + 2), f"u2 = {unit}"]
             draw += [
-                f"x{k} = seeds[sd + {k}] + sig[{k}] * SQRT6 * (u1 + u2 - 1.0)",
-                f"x{k} = min(max(x{k}, lo[{k}]), lo[{k}] + span[{k}])",
+                f"x{k} = {seed.format(k=k)} + sig_{k} * SQRT6 * (u1 + u2 - 1.0)",
+                f"x{k} = min(max(x{k}, lo_{k}), lo_{k} + span_{k})",
             ]
         else:
-            draw += [*streams.mix_source(f"i * {dof} + {k + 1}"), f"x{k} = lo[{k}] + span[{k}] * {unit}"]
+            draw += [*streams.mix_step_source(k + 1), f"x{k} = lo_{k} + span_{k} * {unit}"]
     return draw
 
 
@@ -130,12 +167,60 @@ def _reach_lines(robot: Robot, frame: int | None, code_frames: list, px: list[st
     return lines
 
 
-def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", sweep: int = -1) -> str:
-    """Source of the fused ``ws`` kernel for one table, frame and stream.
+def _lane_lines() -> list[str]:
+    """First-loop lines keeping the reductions per lane: no dependence between samples, so it vectorises."""
+    row = {name: _row(r) for r, name in enumerate(_LANES)}
+    out = [
+        "dx = rr_p0 - cx",
+        "dy = rr_p1 - cy",
+        "dz = rr_p2 - cz",
+        "r2 = dx * dx + dy * dy + dz * dz",
+        f"better = r2 > {row['best']}",  # strict: a lane keeps its first (lowest) index of a tie
+        f"{row['best']} = r2 if better else {row['best']}",
+        "si[j] = i if better else si[j]",
+    ]
+    for name, value in (("rs2", "rr_s2"), ("rh2", "rr_h2"), ("rw2", "rr_w2"), ("rwh2", "rr_wh2")):
+        out.append(f"{row[name]} = max({row[name]}, {value})")
+    for r, axis in enumerate("xyz"):
+        out.append(f"{row['mn' + axis]} = min({row['mn' + axis]}, rr_p{r})")
+        out.append(f"{row['mx' + axis]} = max({row['mx' + axis]}, rr_p{r})")
+    out += [
+        "ix = min(max(int((rr_p0 - ox) * inv_voxel), 0), nx - 1)",
+        "iy = min(max(int((rr_p1 - oy) * inv_voxel), 0), ny - 1)",
+        "iz = min(max(int((rr_p2 - oz) * inv_voxel), 0), nz - 1)",
+        f"si[{2 * _B} + j] = (ix * ny + iy) * nz + iz",
+    ]
+    return out
+
+
+def _finish(dof: int, draw: list[str]) -> list[str]:
+    """Lines after the last block: the lanes reduced (the farthest sample: ties to the lower index), its
+    configuration drawn again from its index, and ``stats`` written."""
+    names = dict(zip(_LANES, range(len(_LANES)), strict=True))
+    out = ["best = -1.0", "best_i = -1", f"for j in range({_B}):"]
+    out += indent([
+        f"b = {_row(0)}",
+        "if b > best or (b == best and 0 <= si[j] < best_i):",
+        "    best = b",
+        "    best_i = si[j]",
+    ], 4)  # fmt: skip
+    out += ["stats[0] = best", "stats[1] = best_i", "stats[8] = ncap", "stats[9] = over"]
+    for slot, name, how in ((2, "mnx", "min"), (3, "mny", "min"), (4, "mnz", "min"), (5, "mxx", "max"),
+                            (6, "mxy", "max"), (7, "mxz", "max"), (10, "rs2", "max"), (11, "rh2", "max"),
+                            (12, "rw2", "max"), (13, "rwh2", "max")):  # fmt: skip
+        out.append(f"stats[{slot}] = sc[{names[name] * _B}:{(names[name] + 1) * _B}].{how}()")
+    out += ["if best_i >= 0:", "    i = best_i", *indent(draw, 4)]
+    out += [f"    stats[{WS_STATS + k}] = x{k}" for k in range(dof)]
+    return out
+
+
+def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", sweep: int = -1,
+                     mode: int = 0, ncut: int = 1) -> str:  # fmt: skip
+    """Source of the fused ``ws`` kernel for one table, frame, stream and sweep plan.
 
     ``ws(key, shifts, seeds, nseeds, sig, start, stop, lo, span, origin, inv_voxel, nx, ny, nz,
-    grid, prev, center, stats, cap_v, cap_q, capmax, mark, call_id, mode, axis, c2, n1, n2, o1, o2,
-    sdir, ncut, cells, ext)`` draws samples ``start:stop`` (the streams are defined in
+    grid, sparse, center, stats, cap_v, cap_q, capmax, mark, call_id, axis, c2, n1, n2, o1, o2,
+    sdir, cells, ext)`` draws samples ``start:stop`` (the streams are defined in
     :mod:`mjws.streams`):
 
     * ``"uniform"``: joint k of sample i is ``lo_k + span_k·u``, ``u`` the SplitMix64 output of
@@ -149,12 +234,12 @@ def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", s
     Any sample depends only on its index, so a split over threads changes nothing. Each
     position (relative to ``origin``, voxel edge ``1/inv_voxel``, clamped to the ``nx × ny × nz``
     grid) increments its voxel of ``grid`` (flat ``uint32``). With ``capmax > 0``, the first sample
-    of this call to land in each voxel with ``prev[v] <= 3`` (the sparsely hit ones, counted
-    before this call) is captured, in index order, to ``cap_v`` (voxel) and ``cap_q`` (its
+    of this call to land in each voxel whose bit ``v`` of ``sparse`` is set (little-endian bytes: the
+    voxels hit at most 3 times before this call) is captured, in index order, to ``cap_v`` (voxel) and ``cap_q`` (its
     configuration, ``(capmax·dof,)``); ``mark[v] == call_id`` records the voxels already captured in
-    this call, so captures never outnumber voxels. Sweep cells (``mode`` 1–3, the sweep joint the
-    free joint ``sweep``; ``axis`` = point, direction, two unit normals, 12 numbers; cells of
-    ``c2`` on an ``n1 × n2`` lattice from ``(o1, o2)``; see :mod:`mjws.continuum`): 1 marks
+    this call, so captures never outnumber voxels. Sweep cells (``mode`` 1–3 of the plan, built in;
+    the sweep joint the free joint ``sweep``; ``axis`` = point, direction, two unit normals, 12 numbers;
+    cells of ``c2`` on an ``n1 × n2`` lattice from ``(o1, o2)``; see :mod:`mjws.continuum`): 1 marks
     ``cells[(ρ, ζ)]``, 2 keeps the extremes of ``φ - sdir·q`` measured from each of ``ncut`` equally
     spaced cuts in ``ext[(ρ, ζ)]`` (``2·ncut`` ``float32``), 3 keeps the extremes of ``ζ - sdir·q`` in
     ``ext[(u, v)]``. ``stats`` receives
@@ -162,101 +247,73 @@ def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", s
     """
     dof = robot.dof
     B = _B
+    if sweep < 0:
+        mode = 0
     code = chain_code(robot, frame, [f"x{k}" for k in range(dof)])
     pos = [code.entries[r][3].expr() for r in range(3)]
-    body = _draw(robot, method) + [f"qs[{k * B} + j] = x{k}" for k in range(dof)] + code.lines
-    body += _reach_lines(robot, frame, code.frames, pos)
+    draw = _draw(robot, method)
+    nrows = _ANG + (ncut if mode == 2 else 1)
+    # "perturb": the block's seed configurations, gathered by a scalar loop into rows from ``nrows``.
+    gather = [
+        "sr = i0 % nseeds",
+        "for j in range(m):",
+        *[f"    sc[{(nrows + k) * B} + j] = seeds[sr * {dof} + {k}]" for k in range(dof)],
+        "    sr = 0 if sr + 1 == nseeds else sr + 1",
+    ] if method == "perturb" else []  # fmt: skip
+    first = _draw(robot, method, f"sc[{nrows * B} + {{k}} * {B} + j]")
+    body = [*first, *code.lines, *_reach_lines(robot, frame, code.frames, pos)]
     body.append(f"qsw = x{sweep}" if sweep >= 0 else "qsw = 0.0")
-    for r in range(3):
-        body.append(f"ps[{r * B} + j] = rr_p{r}")
-    for r, name in enumerate(("rr_s2", "rr_h2", "rr_w2", "rr_wh2", "qsw")):
-        body.append(f"rs[{r * B} + j] = {name}")
-    if sweep >= 0:
-        body += _SWEEP_COORDS
-        body += [f"rs[{(5 + r) * B} + j] = {name}" for r, name in enumerate(_SW)]
+    body += _lane_lines() + _sweep_first(mode, ncut)
+    hoist = [f"{p}_{k} = {p}[{k}]" for p in ("lo", "span", "sig") for k in range(dof)]
+    hoist += [f"ax{k} = axis[{k}]" for k in range(12)]
+    hoist += ["cx, cy, cz = center[0], center[1], center[2]", "ox, oy, oz = origin[0], origin[1], origin[2]"]
     lines = [
         *header(),
         *streams.KERNEL_CONSTANTS,
         *[f"{k} = {v!r}" for k, v in ATAN_CONSTANTS.items()],
         "SQRT6 = 6.0 ** 0.5",
+        "PI = math.pi",
+        "TWO_PI = 2.0 * math.pi",
+        "INV_TWO_PI = 0.5 / math.pi",
         *[f"ALPHA{k} = np.uint64({a})" for k, a in enumerate(streams.kronecker_alphas(dof))],
         "",
         # error_model="numpy": no zero check per division (the branch-free atan2 divides), so the first loop
         # stays vectorised; every divisor is nonzero or guarded by a select.
         "@numba.njit(nogil=True, cache=True, fastmath={'contract'}, boundscheck=False, error_model='numpy')",
         "def ws(key, shifts, seeds, nseeds, sig, start, stop, lo, span, origin, inv_voxel, nx, ny, nz,",
-        "       grid, prev, center, stats, cap_v, cap_q, capmax, mark, call_id, mode, axis, c2, n1, n2, o1, o2,",
-        "       sdir, ncut, cells, ext):",
-        f"    ps = np.empty({3 * B})",
-        f"    rs = np.empty({10 * B})",
-        f"    qs = np.empty({dof * B})",
-        "    best = -1.0",
-        "    best_i = -1",
+        "       grid, sparse, center, stats, cap_v, cap_q, capmax, mark, call_id, axis, c2, n1, n2, o1, o2,",
+        "       sdir, cells, ext):",
+        # One float and one integer scratch (a single base pointer each keeps the vectoriser's alias
+        # checks to one range test): the lanes and angles; the lanes' farthest index, cell, voxel.
+        f"    sc = np.empty({(nrows + (dof if method == 'perturb' else 0)) * B})",
+        f"    si = np.full({3 * B}, -1, dtype=np.int64)",
+        *[f"    sc[{r * B}:{(r + 1) * B}] = {v}" for r, v in enumerate(_LANE_INIT)],
+        *indent(hoist, 4),
         "    ncap = 0",
         "    over = 0",
-        "    bs2 = bh2 = bw2 = bwh2 = -1.0",
-        "    mnx = mny = mnz = np.inf",
-        "    mxx = mxy = mxz = -np.inf",
         "    inv_c2 = 1.0 / c2",
-        "    TWO_PI = 2.0 * math.pi",
         f"    for i0 in range(start, stop, {B}):",
         f"        m = min({B}, stop - i0)",
+        *indent(gather, 8),
         "        for j in range(m):",
         "            i = i0 + j",
         *indent(body, 12),
         "        for j in range(m):",
-        "            x = ps[j]",
-        f"            y = ps[{B} + j]",
-        f"            zz = ps[{2 * B} + j]",
-        "            dx = x - center[0]",
-        "            dy = y - center[1]",
-        "            dz = zz - center[2]",
-        "            r2 = dx * dx + dy * dy + dz * dz",
-        "            if r2 > best:",
-        "                best = r2",
-        "                best_i = i0 + j",
-        f"                for k in range({dof}):",
-        f"                    stats[{WS_STATS} + k] = qs[k * {B} + j]",
-        "            bs2 = max(bs2, rs[j])",
-        f"            h2 = rs[{B} + j]",
-        "            bh2 = max(bh2, h2)",
-        f"            bw2 = max(bw2, rs[{2 * B} + j])",
-        f"            bwh2 = max(bwh2, rs[{3 * B} + j])",
-        "            mnx = min(mnx, x)",
-        "            mny = min(mny, y)",
-        "            mnz = min(mnz, zz)",
-        "            mxx = max(mxx, x)",
-        "            mxy = max(mxy, y)",
-        "            mxz = max(mxz, zz)",
-        "            ix = min(max(int((x - origin[0]) * inv_voxel), 0), nx - 1)",
-        "            iy = min(max(int((y - origin[1]) * inv_voxel), 0), ny - 1)",
-        "            iz = min(max(int((zz - origin[2]) * inv_voxel), 0), nz - 1)",
-        "            v = (ix * ny + iy) * nz + iz",
-        "            grid[v] += np.uint32(1)",
-        "            if mode > 0:",
-        *indent(_SWEEP, 16),
-        "            if capmax > 0 and prev[v] <= 3 and mark[v] != call_id:",
-        "                mark[v] = call_id",
-        "                if ncap < capmax:",
-        "                    cap_v[ncap] = v",
-        f"                    for k in range({dof}):",
-        f"                        cap_q[ncap * {dof} + k] = qs[k * {B} + j]",
-        "                    ncap += 1",
-        "                else:",
-        "                    over = 1",
-        "    stats[0] = best",
-        "    stats[1] = best_i",
-        "    stats[2] = mnx",
-        "    stats[3] = mny",
-        "    stats[4] = mnz",
-        "    stats[5] = mxx",
-        "    stats[6] = mxy",
-        "    stats[7] = mxz",
-        "    stats[8] = ncap",
-        "    stats[9] = over",
-        "    stats[10] = bs2",
-        "    stats[11] = bh2",
-        "    stats[12] = bw2",
-        "    stats[13] = bwh2",
+        f"            grid[si[{2 * B} + j]] += np.uint32(1)",
+        *indent(_sweep_scatter(mode, ncut), 12),
+        "        if capmax > 0:",
+        "            for j in range(m):",
+        f"                v = si[{2 * B} + j]",
+        "                if (sparse[v >> 3] >> (v & 7)) & 1 and mark[v] != call_id:",
+        "                    mark[v] = call_id",
+        "                    if ncap < capmax:",
+        "                        i = i0 + j",
+        *indent(draw, 24),
+        "                        cap_v[ncap] = v",
+        *[f"                        cap_q[ncap * {dof} + {k}] = x{k}" for k in range(dof)],
+        "                        ncap += 1",
+        "                    else:",
+        "                        over = 1",
+        *indent(_finish(dof, draw), 4),
     ]
     return "\n".join(lines) + "\n"

@@ -34,11 +34,13 @@ __all__ = [
     "GOLDEN",
     "KERNEL_CONSTANTS",
     "Method",
+    "counter_source",
     "draw_configurations",
     "kronecker_alphas",
     "kronecker_shifts",
     "mix64",
     "mix_source",
+    "mix_step_source",
     "perturb_key",
     "random_configurations",
     "scale_to_limits",
@@ -159,6 +161,18 @@ def mix_source(counter: str, out: str = "z") -> list[str]:
         f"{out} = ({out} ^ ({out} >> S27)) * M2",
         f"{out} = {out} ^ ({out} >> S31)",
     ]
+
+
+def counter_source(index: str, stride: int, out: str = "zb") -> str:
+    """Kernel source setting ``out`` to ``key + index·stride·G`` (mod 2⁶⁴): the common part of the counters
+    ``index·stride + step`` of one sample, so that :func:`mix_step_source` adds only a constant per joint."""
+    return f"{out} = key + np.uint64({index}) * np.uint64({(stride * GOLDEN) & MASK})"
+
+
+def mix_step_source(step: int, base: str = "zb", out: str = "z") -> list[str]:
+    """Kernel source lines setting ``out`` to ``mix64(key + (index·stride + step)·G)``, ``base`` from
+    :func:`counter_source` (the same value as :func:`mix_source` of that counter: wrapping arithmetic)."""
+    return [f"{out} = {base} + np.uint64({(step * GOLDEN) & MASK})", *mix_source("0", out)[1:]]
 
 
 def unit_source(z: str = "z") -> str:
