@@ -80,16 +80,23 @@ _ANGLES = [
     "ro -= TWO_PI * np.floor(ro / TWO_PI)",
 ]
 
-# The (direction cell, roll bin) from those angles, and its bit: the second loop (gathers, scatter).
+# The (direction cell, roll bin) from those angles, and its bit: the band and roll bin in the first loop,
+# the rest (a band's table entries, the scatter) in the second.
+_BANDS = [
+    "bf = float(min(int(th * (M / math.pi)), M - 1))",
+    "rf = float(min(int(ro * R / TWO_PI), R - 1))",
+]
 _BINNING = [
-    "b = min(int(th * (M / math.pi)), M - 1)",
     "n = counts[b]",
     "s = min(int(ph * n / TWO_PI), n - 1)",
-    "r = min(int(ro * R / TWO_PI), R - 1)",
     "c = (offsets[b] + s) * R + r",
-    "w = v * nw + (c >> 6)",
-    "bits[w] |= np.uint64(1) << np.uint64(c & 63)",
+    # the word and bit, for the third loop (in the slots of the band and roll bin, read above)
+    "ps[j] = float(v * nw + (c >> 6))",
+    f"ps[{2 * _B} + j] = float(c & 63)",
 ]
+# The third loop: only the bits' scatter, the one access per sample to a map that outgrows the caches;
+# alone in a short loop, many samples' misses are in flight at once.
+_SCATTER = [f"bits[int(ps[j])] |= np.uint64(1) << np.uint64(int(ps[{2 * _B} + j]))"]
 
 
 def _gram(robot: Robot, code: ChainCode, jac: list[str]) -> tuple[int, list[list[str]]]:
@@ -124,9 +131,9 @@ def _manipulability(robot: Robot, code: ChainCode) -> list[str]:
         for b in range(a + 1):
             acc = g[a][b] + "".join(f" - ch_{a}_{k} * ch_{b}_{k}" for k in range(b))
             if a == b:
-                out += [f"acc = {acc}", "det *= max(acc, 0.0)", f"ch_{a}_{a} = math.sqrt(max(acc, 1e-30))"]
-            else:
-                out.append(f"ch_{a}_{b} = ({acc}) / ch_{b}_{b}")
+                out += [f"acc = {acc}", "det *= max(acc, 0.0)", f"ich_{a} = 1.0 / math.sqrt(max(acc, 1e-30))"]
+            else:  # one division per pivot, not per entry
+                out.append(f"ch_{a}_{b} = ({acc}) * ich_{b}")
     out.append("mw = math.sqrt(det)")
     return out
 
@@ -207,9 +214,9 @@ def dexterity_source(robot: Robot, frame: int | None, layout: str = "voxels") ->
     e = code.entries
     pose = [e[r][3].expr() for r in range(3)] + [e[r][2].expr() for r in range(3)] + [e[r][0].expr() for r in range(3)]
     unit = streams.unit_source("z")
-    first: list[str] = []
+    first: list[str] = [streams.counter_source("i", dof)]
     for k in range(dof):
-        first += [*streams.mix_source(f"i * {dof} + {k + 1}"), f"x{k} = lo[{k}] + span[{k}] * {unit}"]
+        first += [*streams.mix_step_source(k + 1), f"x{k} = lo[{k}] + span[{k}] * {unit}"]
         first.append(f"qs[{(5 + k) * B} + j] = x{k}")
     first += code.lines
     first += [f"dd_p{r} = {pose[r]}" for r in range(3)]
@@ -234,23 +241,25 @@ def dexterity_source(robot: Robot, frame: int | None, layout: str = "voxels") ->
         ]
     first += [
         *_ANGLES,
+        *_BANDS,
         "vs[j] = v",
-        "ps[j] = th",
+        "ps[j] = bf",
         f"ps[{B} + j] = ph",
-        f"ps[{2 * B} + j] = ro",
+        f"ps[{2 * B} + j] = rf",
         f"ps[{3 * B} + j] = mw",
     ]
     second = [
         "v = vs[j]",
-        "th = ps[j]",
+        "b = int(ps[j])",
         f"ph = ps[{B} + j]",
-        f"ro = ps[{2 * B} + j]",
+        f"r = int(ps[{2 * B} + j])",
         f"mw = ps[{3 * B} + j]",
         *_BINNING,
         "hits[v] += np.uint32(1)",
         "wmax[v] = max(wmax[v], mw)",
         "wsum[v] += np.int64(mw * 4294967296.0)",  # fixed point (2^-32): integer sums do not depend on the split
-        "if (i0 + j) % kevery == 0:",
+        "if i0 + j == nk:",  # every kevery-th index (one remainder per block, not per sample)
+        "    nk += kevery",
         *indent([f"x{k} = qs[{(5 + k) * B} + j]" for k in range(dof)], 4),
         *indent(code.lines, 4),
         *indent([f"dd_p{r} = {pose[r]}" for r in range(3)], 4),
@@ -283,10 +292,13 @@ def dexterity_source(robot: Robot, frame: int | None, layout: str = "voxels") ->
         "    gm = np.empty(36)",
         f"    for i0 in range(start, stop, {B}):",
         f"        m = min({B}, stop - i0)",
+        "        nk = i0 + (-i0) % kevery",
         "        for j in range(m):",
         "            i = i0 + j",
         *indent(first, 12),
         "        for j in range(m):",
         *indent(second, 12),
+        "        for j in range(m):",
+        *indent(_SCATTER, 12),
     ]
     return "\n".join(lines) + "\n"

@@ -36,9 +36,11 @@ def atan2_lines(y: str, x: str, out: str) -> list[str]:
         f"ax_a = abs({x})",
         f"ay_a = abs({y})",
         "hi_a = max(ax_a, ay_a)",
-        "t_a = min(ax_a, ay_a) / (hi_a if hi_a > 0.0 else 1.0)",  # in [0, 1]
-        "big_a = t_a > 0.66",
-        "t_a = (t_a - 1.0) / (t_a + 1.0) if big_a else t_a",
+        "lo_a = min(ax_a, ay_a)",
+        # t = lo/hi in [0, 1]; above 0.66 the reduced argument (t − 1)/(t + 1) = (lo − hi)/(lo + hi): one
+        # division either way
+        "big_a = lo_a > 0.66 * hi_a",
+        "t_a = (lo_a - hi_a if big_a else lo_a) / ((lo_a + hi_a if big_a else hi_a) if hi_a > 0.0 else 1.0)",
         "z_a = t_a * t_a",
         "p_a = (((AT_P0 * z_a + AT_P1) * z_a + AT_P2) * z_a + AT_P3) * z_a + AT_P4",
         "q_a = ((((z_a + AT_Q0) * z_a + AT_Q1) * z_a + AT_Q2) * z_a + AT_Q3) * z_a + AT_Q4",
