@@ -277,3 +277,29 @@ def test_unusable_cache_folder_falls_back_to_a_temporary_one(tmp_path) -> None:
     code = "import numpy as np, mjws; print(mjws.load_robot('ur5e').fk(np.zeros(6))[0, 3])"
     proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     assert float(proc.stdout) == pytest.approx(-0.8172, abs=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_points_carried_back_equal_the_reference_chain(seed: int) -> None:
+    """The position kernels' points (mjws.codegen.points_code: each point turned back joint by joint, no
+    frame's rotation formed) against the reference chain: random tables with prismatic, locked and fixed
+    rows, every frame, a random point in it; 1e-12 m as above (different operation order, polynomial sin/cos)."""
+    from helpers import random_robot_with_extras
+    from mjws.codegen import SINCOS_CONSTANTS, points_code
+
+    robot = random_robot_with_extras(200 + seed)
+    rng = np.random.default_rng(seed)
+    frames: list[int | None] = [None, *range(robot.n_joints + 1)]
+    targets = [(f, [float(v) for v in rng.uniform(-0.3, 0.3, 3)]) for f in frames]
+    lines, points = points_code(robot, targets, [f"x{k}" for k in range(robot.dof)])
+    body = "\n".join("    " + ln for ln in lines) or "    pass"
+    outs = ", ".join(f"({p[0].expr()}, {p[1].expr()}, {p[2].expr()})" for p in points)
+    args = ", ".join(f"x{k}" for k in range(robot.dof))
+    ns: dict = {"math": math, "np": np, **SINCOS_CONSTANTS}
+    exec(f"def carried({args}):\n{body}\n    return [{outs}]\n", ns)
+    q = random_q(robot, 300, seed)
+    got = np.array([ns["carried"](*row) for row in q])  # (n, targets, 3)
+    for t, (frame, local) in enumerate(targets):
+        T = robot.fk_reference(q, frame=frame)
+        want = T[:, :3, :3] @ np.array(local) + T[:, :3, 3]
+        np.testing.assert_allclose(got[:, t], want, rtol=0, atol=1e-12)

@@ -23,7 +23,7 @@ import numpy as np
 if TYPE_CHECKING:
     from mjws.robot import Robot
 
-__all__ = ["SINCOS_CONSTANTS", "ChainCode", "Lin", "chain_code"]
+__all__ = ["SINCOS_CONSTANTS", "ChainCode", "Lin", "chain_code", "points_code"]
 
 _SNAP = 1e-15
 
@@ -213,3 +213,67 @@ def _fold(lin: Lin, new_var: Callable[[str], Lin]) -> Lin:
     if len(lin.terms) <= 1:
         return lin
     return new_var(lin.expr())
+
+
+def _apply_const(C: np.ndarray, v: list[Lin]) -> list[Lin]:
+    """``C · (v, 1)`` for a constant 4×4 (or 3×4) transform ``C`` and a point of linear forms ``v``."""
+    out = []
+    for r in range(3):
+        acc = Lin.of(C[r, 3])
+        for c in range(3):
+            acc = acc.plus(v[c].scaled(C[r, c]))
+        out.append(acc)
+    return out
+
+
+def points_code(
+    robot: Robot, targets: list[tuple[int | None, list[float]]], inputs: list[str]
+) -> tuple[list[str], list[list[Lin]]]:
+    """Straight-line code for points alone, each carried from its own frame back to the mounting frame.
+
+    ``targets``: ``(frame, local)`` pairs — the point ``local`` fixed in DH frame ``frame`` (``None``: in
+    the tool frame). A point needs only its coordinates turned by each joint on the way (a rotation of two
+    of them, four products) instead of the frame's whole rotation (twelve), which is all a position sampler
+    needs. Returns the lines (each revolute joint's sin/cos emitted once, shared by the points) and each
+    point's three linear forms (mounting frame), in ``targets``' order."""
+    lines: list[str] = []
+    free_pos = {row: k for k, row in enumerate(robot.free)}
+    counter = [0]
+    emitted: set[int] = set()
+
+    def new_var(expr: str) -> Lin:
+        name = f"u{counter[0]}"
+        counter[0] += 1
+        lines.append(f"{name} = {expr}")
+        return Lin({name: 1.0})
+
+    out = []
+    for frame, local in targets:
+        last = robot.n_joints if frame is None else frame
+        v = [Lin.of(x) for x in local]
+        if frame is None:
+            v = _apply_const(robot.tool, v)
+        for i in reversed(range(last)):
+            pre, post = robot.pre_post(i)
+            joint = robot.joints[i]
+            v = _apply_const(post, v)
+            if i in robot.locked:
+                v = _apply_const(robot.motion(i, robot.locked[i]), v)
+            elif joint.is_joint:
+                x = inputs[free_pos[i]]
+                if joint.type == "revolute":
+                    s, c = f"s{i}", f"c{i}"
+                    if i not in emitted:
+                        emitted.add(i)
+                        lines.extend(_sincos_lines(x, s, c))
+                        if joint.direction < 0:  # Rz(-q): sin is odd, cos even
+                            lines.append(f"{s} = -{s}")
+                    vx, vy = v[0], v[1]
+                    nx = _times(vx, c, new_var).plus(_times(vy, s, new_var).scaled(-1.0))
+                    ny = _times(vx, s, new_var).plus(_times(vy, c, new_var))
+                    v = [_fold(nx, new_var), _fold(ny, new_var), v[2]]
+                else:
+                    v = [v[0], v[1], v[2].plus(Lin({x: float(joint.direction)}))]
+            v = _apply_const(pre, v)
+        out.append(_apply_const(robot.base, v))
+    return lines, out

@@ -19,7 +19,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from mjws import streams
-from mjws.codegen import Lin, chain_code
+from mjws.codegen import Lin, points_code
 from mjws.kernels import header, indent
 from mjws.references import references
 from mjws.vecmath import ATAN_CONSTANTS, atan2_lines
@@ -97,17 +97,6 @@ def _sweep_scatter(mode: int, ncut: int) -> list[str]:
     return out
 
 
-def _point(M: list[list[Lin]], local: list[float]) -> list[str]:
-    """Source of the three coordinates of ``M · local`` (``M`` a frame's 3×4 linear forms)."""
-    out = []
-    for r in range(3):
-        acc = M[r][3]
-        for c in range(3):
-            acc = acc.plus(M[r][c].scaled(local[c]))
-        out.append(acc.expr())
-    return out
-
-
 def _draw(robot: Robot, method: str, seed: str | None = None) -> list[str]:
     """Lines drawing ``x0 … x{dof-1}`` of sample ``i`` (the limits and steps hoisted to ``lo_k``, ``span_k``,
     ``sig_k``). ``seed``: for ``"perturb"`` in the first loop, the source of joint k of the sample's seed
@@ -135,13 +124,28 @@ def _draw(robot: Robot, method: str, seed: str | None = None) -> list[str]:
     return draw
 
 
-def _reach_lines(robot: Robot, frame: int | None, code_frames: list, px: list[str]) -> list[str]:
+def _reach_points(robot: Robot, frame: int | None) -> list[tuple[int | None, list[float]]]:
+    """The points the kernel carries back to the mounting frame: the sampled frame's origin, then the
+    shoulder and the wrist centre (:mod:`mjws.references`) where they come before the sampled frame."""
+    ref = references(robot)
+    last = robot.n_joints if frame is None else frame
+    out: list[tuple[int | None, list[float]]] = [(frame, [0.0, 0.0, 0.0])]
+    if ref.shoulder_frame <= last:
+        out.append((ref.shoulder_frame, [float(v) for v in ref.shoulder_local]))
+    if ref.wrist_frame is not None and ref.wrist_local is not None and ref.wrist_frame <= last:
+        out.append((ref.wrist_frame, [float(v) for v in ref.wrist_local]))
+    return out
+
+
+def _reach_lines(robot: Robot, frame: int | None, points: list[list[Lin]]) -> list[str]:
     """Per-sample squared distances ``rr_s2`` (shoulder), ``rr_h2`` (axis 1), ``rr_w2``, ``rr_wh2`` (wrist
-    centre), and ``rr_z``, the height along axis 1. The ``rr_`` prefix keeps clear of the chain's names."""
+    centre), and ``rr_z``, the height along axis 1, from the points of :func:`_reach_points` (the sampled
+    one as ``rr_p0 … rr_p2``). The ``rr_`` prefix keeps clear of the chain's names."""
     ref = references(robot)
     last = robot.n_joints if frame is None else frame
     c1, a1 = ref.axis_point, ref.axis_dir
-    lines = [f"rr_p{r} = {px[r]}" for r in range(3)]
+    lines = [f"rr_p{r} = {points[0][r].expr()}" for r in range(3)]
+    rest = iter(points[1:])
 
     def horizontal(p: str, out: str, along: str) -> list[str]:
         d = [f"({p}{r} - {c1[r]!r})" for r in range(3)]
@@ -152,14 +156,14 @@ def _reach_lines(robot: Robot, frame: int | None, code_frames: list, px: list[st
 
     lines += horizontal("rr_p", "rr_h2", "rr_z")
     if ref.shoulder_frame <= last:
-        sx = _point(code_frames[ref.shoulder_frame], list(ref.shoulder_local))
-        lines += [f"rr_sh{r} = {sx[r]}" for r in range(3)]
+        sh = next(rest)
+        lines += [f"rr_sh{r} = {sh[r].expr()}" for r in range(3)]
         lines.append("rr_s2 = " + " + ".join(f"(rr_p{r} - rr_sh{r}) * (rr_p{r} - rr_sh{r})" for r in range(3)))
     else:
         lines += ["rr_s2 = -1.0", "rr_sh0 = rr_sh1 = rr_sh2 = 0.0"]
     if ref.wrist_frame is not None and ref.wrist_local is not None and ref.wrist_frame <= last:
-        wx = _point(code_frames[ref.wrist_frame], list(ref.wrist_local))
-        lines += [f"rr_wc{r} = {wx[r]}" for r in range(3)]
+        wc = next(rest)
+        lines += [f"rr_wc{r} = {wc[r].expr()}" for r in range(3)]
         lines.append("rr_w2 = " + " + ".join(f"(rr_wc{r} - rr_sh{r}) * (rr_wc{r} - rr_sh{r})" for r in range(3)))
         lines += horizontal("rr_wc", "rr_wh2", "rr_wz")
     else:
@@ -249,8 +253,8 @@ def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", s
     B = _B
     if sweep < 0:
         mode = 0
-    code = chain_code(robot, frame, [f"x{k}" for k in range(dof)])
-    pos = [code.entries[r][3].expr() for r in range(3)]
+    # Points only, each carried back joint by joint (no frame's rotation is ever formed).
+    chain, points = points_code(robot, _reach_points(robot, frame), [f"x{k}" for k in range(dof)])
     draw = _draw(robot, method)
     nrows = _ANG + (ncut if mode == 2 else 1)
     # "perturb": the block's seed configurations, gathered by a scalar loop into rows from ``nrows``.
@@ -261,7 +265,7 @@ def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", s
         "    sr = 0 if sr + 1 == nseeds else sr + 1",
     ] if method == "perturb" else []  # fmt: skip
     first = _draw(robot, method, f"sc[{nrows * B} + {{k}} * {B} + j]")
-    body = [*first, *code.lines, *_reach_lines(robot, frame, code.frames, pos)]
+    body = [*first, *chain, *_reach_lines(robot, frame, points)]
     body.append(f"qsw = x{sweep}" if sweep >= 0 else "qsw = 0.0")
     body += _lane_lines() + _sweep_first(mode, ncut)
     hoist = [f"{p}_{k} = {p}[{k}]" for p in ("lo", "span", "sig") for k in range(dof)]
