@@ -175,6 +175,61 @@ def test_cli_deterministic_under_numba_num_threads() -> None:
     assert outs[0]["samples"] == 1_000_000
 
 
+_VECTOR_RUN = """
+import hashlib, json, sys
+import mjws
+from mjws.dexterity_sampling import dexterity_map
+from mjws.sampling import sample_workspace
+out = {}
+for name, method in (("wam7", "uniform"), ("wam7", "refine"), ("smokie", "uniform")):
+    ws = sample_workspace(mjws.load_robot(name), 1_000_003, seed=4, method=method)
+    m = ws.metrics()
+    m.pop("seconds"), m.pop("samples_per_s")
+    out[name + " " + method] = [hashlib.sha256(ws.grid.tobytes()).hexdigest(), json.dumps(m, sort_keys=True)]
+for name in ("ur5e", "wam7"):
+    d = dexterity_map(mjws.load_robot(name), 300_001, seed=4)
+    out[name + " map"] = [hashlib.sha256(d.bits.tobytes() + d.manip_max.tobytes() + d.cond_max.tobytes()).hexdigest()]
+print(json.dumps(out))
+"""
+
+
+@pytest.mark.slow
+def test_same_numbers_with_512_bit_vectors() -> None:
+    """``MJWS_VECTOR_BITS=512`` (more lanes per instruction on an AVX-512 CPU) changes speed, not results:
+    the workspace grids and metrics (uniform, refine, a full and a partial turn) and dexterity maps are
+    bit-identical to the default's, each in a fresh process (numba reads its CPU features once)."""
+    import llvmlite.binding as llvm
+
+    if not llvm.get_host_cpu_features().get("avx512f", False):
+        pytest.skip("this CPU has no AVX-512")
+    runs = []
+    for bits in ("256", "512"):
+        env = dict(os.environ, MJWS_VECTOR_BITS=bits)
+        env.pop("NUMBA_CPU_FEATURES", None)
+        proc = subprocess.run([sys.executable, "-c", _VECTOR_RUN], capture_output=True, text=True, env=env, check=True)
+        runs.append(json.loads(proc.stdout))
+    assert runs[0] == runs[1]
+    assert len(runs[0]) == 5
+
+
+def test_vector_bits_setting_is_checked(monkeypatch) -> None:
+    import mjws.jit as jit
+
+    monkeypatch.setattr(jit, "_vectors_done", False)
+    monkeypatch.setenv("MJWS_VECTOR_BITS", "1024")
+    with pytest.raises(mjws.errors.ArgumentError, match="MJWS_VECTOR_BITS must be 256 or 512, got '1024'"):
+        jit.configure_vectors()
+    monkeypatch.setattr(jit, "_vectors_done", False)
+    monkeypatch.setenv("MJWS_VECTOR_BITS", "512")
+    monkeypatch.delenv("NUMBA_CPU_FEATURES", raising=False)
+    # numba is imported in this process by now: the setting cannot take effect, and says so
+    import numba  # noqa: F401
+
+    with pytest.warns(mjws.errors.MjwsWarning, match="no effect"):
+        jit.configure_vectors()
+    assert "NUMBA_CPU_FEATURES" not in os.environ
+
+
 # Measured in a fresh interpreter with tracemalloc, which numpy reports every array to: the peak of
 # what the sampling itself allocates (grids, sweep cells, chunk buffers, anything it would keep).
 # ru_maxrss, the process's peak resident set, also counts numba's LLVM compiling a kernel, which can

@@ -8,6 +8,8 @@ again. Kernels release the GIL; :func:`run_chunks` spreads one call over a threa
 Cache folder: ``$MJWS_CACHE_DIR``, else ``$XDG_CACHE_HOME/mjws``, else ``~/.cache/mjws``; when
 that is not writable, a per-user folder under the system's temporary folder.
 Threads: ``$MJWS_NUM_THREADS``, else ``$NUMBA_NUM_THREADS``, else the CPUs this process may use.
+Vector width: ``MJWS_VECTOR_BITS=512`` lets LLVM use 512-bit vectors on a CPU with AVX-512 (numba's
+own default prefers 256 bits there); see :func:`configure_vectors`.
 """
 
 from __future__ import annotations
@@ -36,12 +38,46 @@ from mjws.limits import MAX_THREADS
 if TYPE_CHECKING:
     from mjws.robot import Robot
 
-__all__ = ["BLOCK", "cache_dir", "kernel_module", "num_threads", "robot_kernel", "run_chunks"]
+__all__ = ["BLOCK", "cache_dir", "configure_vectors", "kernel_module", "num_threads", "robot_kernel", "run_chunks"]
 
 BLOCK = 256  # poses per block of the structure-of-arrays loops; chunk starts are multiples of it
 _lock = threading.Lock()
 _loaded: dict[str, ModuleType] = {}
 _pool: ThreadPoolExecutor | None = None
+
+
+_vectors_done = False
+
+
+def configure_vectors() -> None:
+    """Applies ``MJWS_VECTOR_BITS`` (``256``, the default, or ``512``) before numba is first imported.
+
+    ``512`` sets ``NUMBA_CPU_FEATURES`` to the host's features with LLVM's ``prefer-256-bit`` tuning turned
+    off, the switch numba's own tests use; a process-wide numba setting, hence opt-in. Results do not
+    change (the same operations, only more lanes per instruction; ``tests/test_workspace.py`` compares);
+    speed does (``benchmarks/workspace.py``). Ignored with a warning when numba was imported already or the
+    CPU has no AVX-512; a ``NUMBA_CPU_FEATURES`` of the user's own is left as it is."""
+    global _vectors_done
+    if _vectors_done:
+        return
+    _vectors_done = True
+    value = os.environ.get("MJWS_VECTOR_BITS", "").strip()
+    if value in ("", "256"):
+        return
+    if value != "512":
+        raise ArgumentError(f"MJWS_VECTOR_BITS must be 256 or 512, got {value!r}")
+    if os.environ.get("NUMBA_CPU_FEATURES"):
+        return
+    if "numba" in sys.modules:
+        _warn("MJWS_VECTOR_BITS=512 has no effect: numba was imported before mjws compiled its first kernel")
+        return
+    import llvmlite.binding as llvm
+
+    features = llvm.get_host_cpu_features()
+    if not features.get("avx512f", False):
+        _warn("MJWS_VECTOR_BITS=512 has no effect: this CPU has no AVX-512")
+        return
+    os.environ["NUMBA_CPU_FEATURES"] = features.flatten() + ",-prefer-256-bit"
 
 
 def cache_dir() -> Path:
@@ -182,6 +218,7 @@ def kernel_module(source: str) -> ModuleType:
         folder = _writable_cache()
         path = folder / f"{name}.py"
         _write_source(folder, path, source)
+        configure_vectors()
         spec = importlib.util.spec_from_file_location(name, path)
         if spec is None or spec.loader is None:  # pragma: no cover - importlib contract
             raise ImportError(f"cannot load generated kernel {path}")
