@@ -176,16 +176,16 @@ def _eig_ratio(a, n):
                     t = -t
                 c = 1.0 / math.sqrt(t * t + 1.0)
                 s = t * c
+                # the two-sided rotation of a symmetric matrix: rows/columns p and q once, mirrored
                 for k in range(n):
-                    akp = a[k * n + p]
-                    akq = a[k * n + q]
-                    a[k * n + p] = c * akp - s * akq
-                    a[k * n + q] = s * akp + c * akq
-                for k in range(n):
-                    apk = a[p * n + k]
-                    aqk = a[q * n + k]
-                    a[p * n + k] = c * apk - s * aqk
-                    a[q * n + k] = s * apk + c * aqk
+                    if k != p and k != q:
+                        akp = a[k * n + p]
+                        akq = a[k * n + q]
+                        a[k * n + p] = a[p * n + k] = c * akp - s * akq
+                        a[k * n + q] = a[q * n + k] = s * akp + c * akq
+                a[p * n + p] -= t * apq
+                a[q * n + q] += t * apq
+                a[p * n + q] = a[q * n + p] = 0.0
     lmin = a[0]
     lmax = a[0]
     for p in range(1, n):
