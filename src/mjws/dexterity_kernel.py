@@ -218,6 +218,10 @@ def dexterity_source(robot: Robot, frame: int | None, layout: str = "voxels") ->
     for k in range(dof):
         first += [*streams.mix_step_source(k + 1), f"x{k} = lo[{k}] + span[{k}] * {unit}"]
         first.append(f"qs[{(5 + k) * B} + j] = x{k}")
+    # The draw runs in a loop of its own (measured faster than fused with the chain: fewer live values),
+    # writing the joint values the first loop reads back.
+    drawn = first
+    first = [f"x{k} = qs[{(5 + k) * B} + j]" for k in range(dof)]
     first += code.lines
     first += [f"dd_p{r} = {pose[r]}" for r in range(3)]
     first += [f"dd_z{r} = {pose[3 + r]}" for r in range(3)]
@@ -272,6 +276,7 @@ def dexterity_source(robot: Robot, frame: int | None, layout: str = "voxels") ->
     # below), so LLVM needs no alias checks to vectorise it; ``v`` rides in it as a float (exact).
     first = [_SCALAR.sub(r"\1_\2", line) for line in first]
     first = [line.replace("qs[", "ps[") for line in first]
+    drawn = [_SCALAR.sub(r"\1_\2", line).replace("qs[", "ps[") for line in drawn]
     first = [line.replace("vs[j] = v", f"ps[{4 * B} + j] = v") for line in first]
     second = [line.replace("v = vs[j]", f"v = int(ps[{4 * B} + j])").replace("qs[", "ps[") for line in second]
     preload = [f"{name}_{i} = {name}[{i}]" for name, count in (("lo", dof), ("span", dof), ("origin", 3), ("axis", 12))
@@ -295,6 +300,8 @@ def dexterity_source(robot: Robot, frame: int | None, layout: str = "voxels") ->
         "        nk = i0 + (-i0) % kevery",
         "        for j in range(m):",
         "            i = i0 + j",
+        *indent(drawn, 12),
+        "        for j in range(m):",
         *indent(first, 12),
         "        for j in range(m):",
         *indent(second, 12),

@@ -265,7 +265,10 @@ def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", s
         "    sr = 0 if sr + 1 == nseeds else sr + 1",
     ] if method == "perturb" else []  # fmt: skip
     first = _draw(robot, method, f"sc[{nrows * B} + {{k}} * {B} + j]")
-    body = [*first, *chain, *_reach_lines(robot, frame, points)]
+    xrow = nrows + (dof if method == "perturb" else 0)
+    drawloop = ["for j in range(m):", "    i = i0 + j", *indent(first, 4),
+                *[f"    sc[{(xrow + k) * B} + j] = x{k}" for k in range(dof)]]  # fmt: skip
+    body = [*[f"x{k} = sc[{(xrow + k) * B} + j]" for k in range(dof)], *chain, *_reach_lines(robot, frame, points)]
     body.append(f"qsw = x{sweep}" if sweep >= 0 else "qsw = 0.0")
     body += _lane_lines() + _sweep_first(mode, ncut)
     hoist = [f"{p}_{k} = {p}[{k}]" for p in ("lo", "span", "sig") for k in range(dof)]
@@ -289,7 +292,7 @@ def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", s
         "       sdir, cells, ext):",
         # One float and one integer scratch (a single base pointer each keeps the vectoriser's alias
         # checks to one range test): the lanes and angles; the lanes' farthest index, cell, voxel.
-        f"    sc = np.empty({(nrows + (dof if method == 'perturb' else 0)) * B})",
+        f"    sc = np.empty({(nrows + (2 * dof if method == 'perturb' else dof)) * B})",
         f"    si = np.full({3 * B}, -1, dtype=np.int64)",
         *[f"    sc[{r * B}:{(r + 1) * B}] = {v}" for r, v in enumerate(_LANE_INIT)],
         *indent(hoist, 4),
@@ -299,6 +302,7 @@ def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", s
         f"    for i0 in range(start, stop, {B}):",
         f"        m = min({B}, stop - i0)",
         *indent(gather, 8),
+        *indent(drawloop, 8),
         "        for j in range(m):",
         "            i = i0 + j",
         *indent(body, 12),
