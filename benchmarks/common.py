@@ -41,3 +41,17 @@ def table(rows: list[tuple[str, float]], baseline: str) -> str:
     out = ["| method | per second | × " + baseline + " |", "|---|---:|---:|"]
     out += [f"| {name} | {rate:.3g} | {rate / base:.3g} |" for name, rate in rows]
     return "\n".join(out)
+
+
+def rerun_with_512_bit_vectors(script: str, args: list[str]) -> None:
+    """Runs ``script`` again in a fresh process with ``MJWS_VECTOR_BITS=512`` (numba reads its CPU features
+    once per process) when this CPU has AVX-512 and this run used the default width."""
+    import subprocess
+    import sys
+
+    import llvmlite.binding as llvm
+
+    if os.environ.get("MJWS_VECTOR_BITS") or not llvm.get_host_cpu_features().get("avx512f", False):
+        return
+    print("\n# The same with MJWS_VECTOR_BITS=512 (512-bit vectors), a fresh process\n", flush=True)
+    subprocess.run([sys.executable, script, *args], env=dict(os.environ, MJWS_VECTOR_BITS="512"), check=True)

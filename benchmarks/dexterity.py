@@ -1,6 +1,6 @@
 """Dexterity map: kernel throughput against a numpy baseline, build time, and accuracy against IK.
 
-    .venv/bin/python benchmarks/dexterity.py [ROBOT ...]      (default: ur5e smokie wam7)
+    .venv/bin/python benchmarks/dexterity.py [--throughput] [ROBOT ...]      (default: ur5e smokie wam7)
 
 Baseline: the numpy DH chain of benchmarks/fk.py with the same orientation binning in numpy
 (`OrientationBins.cells_of`) and `np.unique` over (voxel, cell), on 2e5 samples. Accuracy: RM4D's
@@ -11,11 +11,12 @@ was chosen on seed 0's). Build times at the default 5 cm and at 2 cm cells.
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 
 import numpy as np
-from common import best_of, machine, table
+from common import best_of, machine, rerun_with_512_bit_vectors, table
 from fk import numpy_chain
 
 import mjws
@@ -47,18 +48,31 @@ def accuracy(
     return truth.mean(), (pred == truth).mean(), tp / max(truth.sum(), 1), fp / max((~truth).sum(), 1)
 
 
+def kernel_rate(robot: mjws.Robot, n: int = 10_000_000) -> float:
+    """The kernel's samples/s over the threads: the marginal rate between maps of n and 3n samples, so the
+    work done once per map (allocation, the sector fold, the result) cancels."""
+    t1 = best_of(lambda: dexterity_map(robot, n), 2)
+    t3 = best_of(lambda: dexterity_map(robot, 3 * n), 2)
+    return 2 * n / (t3 - t1)
+
+
 def main() -> None:
-    names = sys.argv[1:] or ["ur5e", "smokie", "wam7"]
+    names = [a for a in sys.argv[1:] if not a.startswith("--")] or ["ur5e", "smokie", "wam7"]
     ur5e, wam = mjws.load_robot("ur5e"), mjws.load_robot("wam7")
     dexterity_map(ur5e, 1000)
     dexterity_map(wam, 1000)
     rows = [
         ("numpy chain + binning + np.unique, 2e5", 2e5 / best_of(lambda: numpy_map(ur5e, 200_000), 1)),
-        ("mjws fused map kernel, ur5e (rings), 2e7", 2e7 / best_of(lambda: dexterity_map(ur5e, 20_000_000), 2)),
-        ("mjws fused map kernel, wam7 (sectors), 2e7", 2e7 / best_of(lambda: dexterity_map(wam, 20_000_000), 2)),
-    ]
-    print(f"# Dexterity map throughput; {machine()}\n")
+        ("map kernel, ur5e (rings)", kernel_rate(ur5e)),
+        ("map kernel, wam7 (sectors)", kernel_rate(wam)),
+        ("dexterity_map(wam7, 2e7), end to end (with the sector fold)",
+         2e7 / best_of(lambda: dexterity_map(wam, 20_000_000), 2)),
+    ]  # fmt: skip
+    print(f"# Dexterity map throughput; {machine()}; MJWS_VECTOR_BITS={os.environ.get('MJWS_VECTOR_BITS', '256')}\n")
     print(table(rows, "numpy chain + binning + np.unique, 2e5"))
+    rerun_with_512_bit_vectors(__file__, ["--throughput"])
+    if "--throughput" in sys.argv:
+        return
     print("\n| robot | symmetry | samples 5 cm | build 5 cm (s) | samples 2 cm | build 2 cm (s) "
           "| reachable share | accuracy | TPR | FPR |")  # fmt: skip
     print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")

@@ -3,20 +3,25 @@
     .venv/bin/python benchmarks/workspace.py [--throughput]
 
 Baseline: the plain vectorized numpy DH chain of benchmarks/fk.py, positions binned with
-np.unique, on 1e6 samples. Fused kernel: 1e8 uniform samples. Then the occupied volume
-(2 cm voxels) of Smokie and the WAM at growing budgets for each method, with wall time.
+np.unique, on 1e6 samples. The kernel's rates: 2^26 samples drawn by the sampler (the kernel over the
+threads, no end-of-run work) — uniform, and refinement rounds (steps around the sparse voxels' samples,
+capturing), whose goal is half the uniform rate; then `sample_workspace` end to end. On an AVX-512 CPU the
+table is repeated with `MJWS_VECTOR_BITS=512`. Then the occupied volume (2 cm voxels) of Smokie and the
+WAM at growing budgets for each method, with wall time.
 """
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 
 import numpy as np
-from common import best_of, machine, table
+from common import best_of, machine, rerun_with_512_bit_vectors, table
 from fk import numpy_chain
 
 import mjws
+from mjws.sampler import Sampler
 from mjws.sampling import sample_workspace
 from mjws.streams import random_configurations
 
@@ -27,29 +32,35 @@ def numpy_workspace(robot: mjws.Robot, n: int, voxel: float) -> float:
     return len(np.unique(np.floor(p / voxel).astype(np.int64), axis=0)) * voxel**3
 
 
+def kernel_rate(robot: mjws.Robot, method: str, n: int = 1 << 26) -> float:
+    """Samples/s of the kernel over the threads (best of two), after a pilot; ``"perturb"``: refinement
+    rounds around the pilot's sparse voxels' samples, capturing, as `sample_workspace` runs them."""
+    s = Sampler(robot, None, 0, 0.02)
+    s.run(1 << 19)
+    s.run(1 << 19, capture=True)
+    seeds = s.sparse_seeds() if method == "perturb" else None
+    s.run(1 << 20, method, capture=method == "perturb", seeds=seeds)  # compile or load
+    return n / best_of(lambda: s.run(n, method, capture=method == "perturb", seeds=seeds), 2)
+
+
 def main() -> None:
     wam = mjws.load_robot("wam7")
     smokie = mjws.load_robot("smokie")
     for robot in (wam, smokie):
         sample_workspace(robot, 1000, method="uniform")  # compile or load kernels
-        sample_workspace(robot, 1000, method="refine")
+    baseline = "numpy DH chain + np.unique, 1e6"
     rows = [
-        ("numpy DH chain + np.unique, 1e6", 1e6 / best_of(lambda: numpy_workspace(wam, 1_000_000, 0.02), 1)),
-        (
-            "mjws fused kernel (uniform), 1e8",
-            1e8 / best_of(lambda: sample_workspace(wam, 100_000_000, method="uniform"), 2),
-        ),
-        (
-            "mjws fused kernel (refine), 1e8",
-            1e8 / best_of(lambda: sample_workspace(wam, 100_000_000, method="refine"), 1),
-        ),
-        (
-            "mjws fused kernel (uniform), smokie (revolution cells), 1e8",
-            1e8 / best_of(lambda: sample_workspace(smokie, 100_000_000, method="uniform"), 2),
-        ),
-    ]
-    print(f"# Workspace throughput, wam7 (partial-turn sweep cells) unless named, 2 cm voxels; {machine()}\n")
-    print(table(rows, "numpy DH chain + np.unique, 1e6"))
+        (baseline, 1e6 / best_of(lambda: numpy_workspace(wam, 1_000_000, 0.02), 1)),
+        ("kernel, uniform, wam7 (partial turn: angle sweep cells)", kernel_rate(wam, "uniform")),
+        ("kernel, refinement rounds, wam7", kernel_rate(wam, "perturb")),
+        ("kernel, uniform, smokie (full turn: revolution cells)", kernel_rate(smokie, "uniform")),
+        ("sample_workspace(wam7, 1e8, uniform), end to end",
+         1e8 / best_of(lambda: sample_workspace(wam, 100_000_000, method="uniform", points=0), 2)),
+    ]  # fmt: skip
+    print(f"# Workspace throughput, 2 cm voxels; {machine()}; MJWS_VECTOR_BITS="
+          f"{os.environ.get('MJWS_VECTOR_BITS', '256')}\n")  # fmt: skip
+    print(table(rows, baseline))
+    rerun_with_512_bit_vectors(__file__, ["--throughput"])
     if "--throughput" in sys.argv:
         return
     print("\n# Occupied volume [m^3] (2 cm voxels) by samples drawn, and wall time\n")

@@ -108,6 +108,41 @@ def test_same_map_at_any_thread_count(monkeypatch) -> None:
         np.testing.assert_array_equal(other.hits, maps[0].hits)
         np.testing.assert_array_equal(other.manip_max, maps[0].manip_max)
         np.testing.assert_array_equal(other.manip_mean, maps[0].manip_mean)
+        # the condition numbers are solved in batches whose make-up depends on the split
+        np.testing.assert_array_equal(other.cond_max, maps[0].cond_max)
+        np.testing.assert_array_equal(other.cond_mean, maps[0].cond_mean)
+
+
+def test_batched_eigen_solve_lanes_are_independent_and_exact() -> None:
+    """The condition number's batched Jacobi (mjws.vecmath.EIG_RATIOS): a matrix gets the same bits alone
+    as beside 63 others (so a map does not depend on how its samples were batched), and sqrt(λmin/λmax)
+    within 1e-12 of numpy's eigvalsh (random SPD matrices up to condition number 1e8, 2×2 to 6×6,
+    and exactly diagonal ones, which need no rotation)."""
+    import math
+
+    import numba
+
+    from mjws.vecmath import EIG_RATIOS
+
+    ns: dict = {"numba": numba, "math": math, "np": np}
+    exec(EIG_RATIOS.replace("cache=True", "cache=False"), ns)
+    solve = ns["_eig_ratios"]
+    rng = np.random.default_rng(3)
+    for n in (2, 4, 6):
+        mats = []
+        for k in range(64):
+            Q, _ = np.linalg.qr(rng.normal(size=(n, n)))
+            lam = np.diag(10.0 ** rng.uniform(-8, 0, n)) if k % 8 else np.diag(rng.uniform(0.1, 1.0, n))
+            mats.append(lam if k % 8 == 0 else Q @ lam @ Q.T)
+        lanes = np.ascontiguousarray(np.array(mats).reshape(64, n * n).T).reshape(-1)
+        work = [np.empty(64) for _ in range(5)]
+        solve(lanes.copy(), 64, n, 64, *work)
+        together = work[0].copy()
+        for k, A in enumerate(mats):
+            solve(A.reshape(-1).copy(), 1, n, 1, *[w[:1] for w in work])
+            assert work[0][0] == together[k]
+            ev = np.linalg.eigvalsh(A)
+            assert abs(together[k] - math.sqrt(max(ev[0], 0.0) / ev[-1])) < 1e-12
 
 
 def test_save_load_and_index_at(tmp_path) -> None:

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 from mjws import streams
 from mjws.codegen import ChainCode, chain_code
 from mjws.kernels import header, indent, jacobian_lines
-from mjws.vecmath import ATAN_CONSTANTS, atan2_lines
+from mjws.vecmath import ATAN_CONSTANTS, EIG_RATIOS, atan2_lines
 
 if TYPE_CHECKING:
     from mjws.robot import Robot
@@ -138,63 +138,34 @@ def _manipulability(robot: Robot, code: ChainCode) -> list[str]:
     return out
 
 
+_KB = 64  # matrices per batch of the condition number's eigen-solve
+
+
 def _inverse_condition(robot: Robot, code: ChainCode) -> list[str]:
-    """Source setting ``kc``, the inverse condition number ``σmin/σmax`` of ``J̃``: its Gram matrix into the
-    scratch ``gm`` and the eigenvalues by :func:`_eig_ratio` (cyclic Jacobi)."""
+    """Source putting the Gram matrix of ``J̃`` into lane ``nkb`` of the batch ``kb`` (its cell into
+    ``kv``), and solving the batch (:func:`_flush_lines`) when it is full."""
     jac = [f"jj_{i}" for i in range(6 * robot.dof)]
     out = jacobian_lines(robot, code, [f"dd_p{r}" for r in range(3)], lambda i: jac[i], "inv_len")
     n, g = _gram(robot, code, jac)
     for a in range(n):
         for b in range(a + 1):
-            out.append(f"gm[{a * n + b}] = gm[{b * n + a}] = {g[a][b]}")
-    out.append(f"kc = _eig_ratio(gm, {n})")
+            out.append(f"kb[{(a * n + b) * _KB} + nkb] = kb[{(b * n + a) * _KB} + nkb] = {g[a][b]}")
+    out += ["kv[nkb] = v", "nkb += 1", f"if nkb == {_KB}:", *indent(_flush_lines(n), 4)]
     return out
 
 
-# Cyclic Jacobi on a symmetric n × n matrix (n ≤ 6): rotations until the off-diagonal part is below
-# 1e-15 of the diagonal's; returns sqrt(λmin / λmax), the inverse condition number of the factor.
-_EIG_RATIO = """
-@numba.njit(nogil=True, cache=True, boundscheck=False)
-def _eig_ratio(a, n):
-    for sweep in range(50):
-        off = 0.0
-        diag = 0.0
-        for p in range(n):
-            diag += a[p * n + p] * a[p * n + p]
-            for q in range(p + 1, n):
-                off += a[p * n + q] * a[p * n + q]
-        if off <= 1e-30 * diag:
-            break
-        for p in range(n - 1):
-            for q in range(p + 1, n):
-                apq = a[p * n + q]
-                if apq == 0.0:
-                    continue
-                theta = (a[q * n + q] - a[p * n + p]) / (2.0 * apq)
-                t = 1.0 / (abs(theta) + math.sqrt(theta * theta + 1.0))
-                if theta < 0.0:
-                    t = -t
-                c = 1.0 / math.sqrt(t * t + 1.0)
-                s = t * c
-                # the two-sided rotation of a symmetric matrix: rows/columns p and q once, mirrored
-                for k in range(n):
-                    if k != p and k != q:
-                        akp = a[k * n + p]
-                        akq = a[k * n + q]
-                        a[k * n + p] = a[p * n + k] = c * akp - s * akq
-                        a[k * n + q] = a[q * n + k] = s * akp + c * akq
-                a[p * n + p] -= t * apq
-                a[q * n + q] += t * apq
-                a[p * n + q] = a[q * n + p] = 0.0
-    lmin = a[0]
-    lmax = a[0]
-    for p in range(1, n):
-        lmin = min(lmin, a[p * n + p])
-        lmax = max(lmax, a[p * n + p])
-    if lmax <= 0.0:
-        return 0.0
-    return math.sqrt(max(lmin, 0.0) / lmax)
-"""
+def _flush_lines(n: int) -> list[str]:
+    """The batch's inverse condition numbers (vectorised Jacobi, :data:`mjws.vecmath.EIG_RATIOS`) added to
+    their cells' maximum, fixed-point sum and count (order-free, so the batching changes nothing)."""
+    return [
+        f"_eig_ratios(kb, nkb, {n}, {_KB}, kr, kcs, kss, kts, klive)",
+        "for kl in range(nkb):",
+        "    kvl = kv[kl]",
+        "    kmax[kvl] = max(kmax[kvl], kr[kl])",
+        "    ksum[kvl] += np.int64(kr[kl] * 4294967296.0)",
+        "    kcnt[kvl] += np.uint32(1)",
+        "nkb = 0",
+    ]
 
 
 def dexterity_source(robot: Robot, frame: int | None, layout: str = "voxels") -> str:
@@ -268,9 +239,6 @@ def dexterity_source(robot: Robot, frame: int | None, layout: str = "voxels") ->
         *indent(code.lines, 4),
         *indent([f"dd_p{r} = {pose[r]}" for r in range(3)], 4),
         *indent(_inverse_condition(robot, code), 4),
-        "    kmax[v] = max(kmax[v], kc)",
-        "    ksum[v] += np.int64(kc * 4294967296.0)",
-        "    kcnt[v] += np.uint32(1)",
     ]
     # The first loop writes one scratch array and reads only scalars (the arrays' entries loaded once,
     # below), so LLVM needs no alias checks to vectorise it; ``v`` rides in it as a float (exact).
@@ -286,7 +254,7 @@ def dexterity_source(robot: Robot, frame: int | None, layout: str = "voxels") ->
         *streams.KERNEL_CONSTANTS,
         *[f"{k} = {v!r}" for k, v in ATAN_CONSTANTS.items()],
         "TWO_PI = 2.0 * math.pi",
-        _EIG_RATIO,
+        EIG_RATIOS,
         # error_model="numpy": a float division is not checked for zero (a branch per division that would
         # keep the first loop scalar); every divisor here is nonzero by construction or guarded by a select.
         "@numba.njit(nogil=True, cache=True, fastmath={'contract'}, boundscheck=False, error_model='numpy')",
@@ -294,7 +262,10 @@ def dexterity_source(robot: Robot, frame: int | None, layout: str = "voxels") ->
         "       axis, inv_len, wmax, wsum, kevery, kmax, ksum, kcnt):",
         f"    ps = np.empty({(5 + dof) * B})",
         *indent(preload, 4),
-        "    gm = np.empty(36)",
+        f"    kb = np.empty({36 * _KB})",
+        f"    kv = np.empty({_KB}, dtype=np.int64)",
+        *[f"    {name} = np.empty({_KB})" for name in ("kr", "kcs", "kss", "kts", "klive")],
+        "    nkb = 0",
         f"    for i0 in range(start, stop, {B}):",
         f"        m = min({B}, stop - i0)",
         "        nk = i0 + (-i0) % kevery",
@@ -307,5 +278,7 @@ def dexterity_source(robot: Robot, frame: int | None, layout: str = "voxels") ->
         *indent(second, 12),
         "        for j in range(m):",
         *indent(_SCATTER, 12),
+        "    if nkb > 0:",
+        *indent(_flush_lines(_gram(robot, code, [""] * (6 * dof))[0]), 8),
     ]
     return "\n".join(lines) + "\n"

@@ -10,7 +10,7 @@ differs from numpy's only for an angle within ~1e-15 rad of a bin edge.
 
 from __future__ import annotations
 
-__all__ = ["ATAN_CONSTANTS", "atan2_lines"]
+__all__ = ["ATAN_CONSTANTS", "EIG_RATIOS", "atan2_lines"]
 
 ATAN_CONSTANTS = {
     "AT_P0": -8.750608600031904122785e-01,
@@ -50,3 +50,80 @@ def atan2_lines(y: str, x: str, out: str) -> list[str]:
         f"r_a = (AT_PI - r_a) if {x} < 0.0 else r_a",
         f"{out} = -r_a if {y} < 0.0 else r_a",
     ]
+
+
+# The inverse condition number sqrt(λmin / λmax) of many symmetric n × n matrices (n ≤ 6) at once:
+# cyclic Jacobi, lane l's entry e at a[e·stride + l], so each step is a loop over the lanes that LLVM
+# vectorises — one matrix at a time, the rotations' divisions and square roots wait on each other. Each lane
+# runs exactly the scalar algorithm: it stops rotating at the start of the sweep where its off-diagonal
+# part is below 1e-15 of its diagonal's (a flag, not a branch: "live"), skips a zero entry, and a skipped
+# rotation (c = 1, s = t = 0) leaves its entries as they are; no fastmath (error_model="numpy" only drops
+# the zero checks of divisors that are never zero), so the arithmetic is the
+# scalar code's, bit for bit (``tests/test_dexterity.py`` compares), and a lane's result never depends
+# on the matrices beside it.
+EIG_RATIOS = """
+@numba.njit(nogil=True, cache=True, boundscheck=False, error_model="numpy")
+def _eig_ratios(a, nb, n, stride, out, cs, ss, ts, live):
+    for l in range(nb):
+        live[l] = 1.0
+    for sweep in range(50):
+        busy = False
+        for l in range(nb):
+            off = 0.0
+            diag = 0.0
+            for p in range(n):
+                d = a[(p * n + p) * stride + l]
+                diag += d * d
+                for q in range(p + 1, n):
+                    o = a[(p * n + q) * stride + l]
+                    off += o * o
+            if off <= 1e-30 * diag:
+                live[l] = 0.0
+            busy = busy or live[l] != 0.0
+        if not busy:
+            break
+        for p in range(n - 1):
+            for q in range(p + 1, n):
+                pp = (p * n + p) * stride
+                qq = (q * n + q) * stride
+                pq = (p * n + q) * stride
+                qp = (q * n + p) * stride
+                for l in range(nb):
+                    apq = a[pq + l]
+                    rot = (live[l] != 0.0) & (apq != 0.0)
+                    theta = (a[qq + l] - a[pp + l]) / (2.0 * apq if rot else 1.0)
+                    t = 1.0 / (abs(theta) + math.sqrt(theta * theta + 1.0))
+                    t = (-t if theta < 0.0 else t) if rot else 0.0
+                    c = 1.0 / math.sqrt(t * t + 1.0)
+                    cs[l] = c
+                    ss[l] = t * c
+                    ts[l] = t * apq
+                for k in range(n):
+                    if k != p and k != q:
+                        kp = (k * n + p) * stride
+                        kq = (k * n + q) * stride
+                        pk = (p * n + k) * stride
+                        qk = (q * n + k) * stride
+                        for l in range(nb):
+                            akp = a[kp + l]
+                            akq = a[kq + l]
+                            rp = cs[l] * akp - ss[l] * akq
+                            rq = ss[l] * akp + cs[l] * akq
+                            a[kp + l] = rp
+                            a[pk + l] = rp
+                            a[kq + l] = rq
+                            a[qk + l] = rq
+                for l in range(nb):
+                    a[pp + l] -= ts[l]
+                    a[qq + l] += ts[l]
+                    z = 0.0 if (live[l] != 0.0) & (a[pq + l] != 0.0) else a[pq + l]
+                    a[pq + l] = z
+                    a[qp + l] = z
+    for l in range(nb):
+        lmin = a[l]
+        lmax = a[l]
+        for p in range(1, n):
+            lmin = min(lmin, a[(p * n + p) * stride + l])
+            lmax = max(lmax, a[(p * n + p) * stride + l])
+        out[l] = 0.0 if lmax <= 0.0 else math.sqrt(max(lmin, 0.0) / lmax)
+"""
