@@ -1,6 +1,6 @@
 """Where the kernels' time goes, and the roofline they are measured against (one thread, all in one run).
 
-    .venv/bin/python benchmarks/profile.py [ROBOT ...]      (default: wam7 smokie)
+    .venv/bin/python benchmarks/profile.py [ROBOT ...]      (default: wam7 smokie; then the dexterity kernel)
 
 Each kernel is compiled again from its generated source, whole and with parts cut out, uncached so that
 its machine code can be read back (numba does not show the code of a cached function):
@@ -165,9 +165,13 @@ _KINDS = {
 
 
 def instruction_mix(kernel: Callable[..., object], lanes: int) -> dict[str, float]:
-    """Per sample, the main vector loop's instructions by kind (the block with the most FMAs)."""
+    """Per sample, the vector loops' instructions by kind: the main loop (the block with the most FMAs) and
+    the draw's loop (the most 64-bit multiplies)."""
     asm = kernel.inspect_asm(kernel.signatures[0])  # type: ignore[attr-defined]
-    block = max(re.split(r"\n\.LBB\d+_\d+:", asm), key=lambda b: b.count("vfmadd"))
+    blocks = re.split(r"\n\.LBB\d+_\d+:", asm)
+    main = max(blocks, key=lambda b: b.count("vfmadd"))
+    draw = max(blocks, key=lambda b: b.count("vpmullq"))  # the draw's own loop
+    block = main + ("\n" + draw if draw is not main else "")
     ops = [ln.split()[0] for ln in block.splitlines() if ln.strip() and not ln.strip().startswith((".", "#"))]
     mix: dict[str, float] = collections.Counter()
     for op in ops:
@@ -177,8 +181,56 @@ def instruction_mix(kernel: Callable[..., object], lanes: int) -> dict[str, floa
     return {k: v / lanes for k, v in mix.items()} | {"all": len(ops) / lanes}
 
 
+def dexterity_rows(robot: mjws.Robot) -> list[tuple[str, float]]:
+    """ns per sample of the dexterity kernel (default map), loop by loop: the draw; the arithmetic (chain,
+    pose, Jacobian, Gram matrix, Cholesky, cell and angles); the binning and cell statistics (hits,
+    manipulability, and every 256th sample's condition number, solved in batches); the bits' scatter."""
+    import mjws.dexterity_sampling as ds
+    from mjws.dexterity_kernel import dexterity_source
+
+    seen: dict[str, object] = {}
+    run = ds._threads
+
+    def spy(kernel, start, stop, args, acc):  # type: ignore[no-untyped-def]
+        seen.update(args=args, acc=acc)
+        return run(kernel, start, stop, args, acc)
+
+    ds._threads = spy  # type: ignore[assignment]
+    try:
+        m = ds.dexterity_map(robot, 100_000)
+    finally:
+        ds._threads = run  # type: ignore[assignment]
+    layout = {"revolution": "rings", "sector": "sectors"}.get(m.symmetry, "voxels")
+    src = dexterity_source(robot, None, layout)
+    lines = src.splitlines()
+    loops = [k for k, ln in enumerate(lines) if ln == "        for j in range(m):"]
+    tail = lines[next(k for k, ln in enumerate(lines) if ln == "    if nkb > 0:") :]
+    args, c = seen["args"], seen["acc"][0]  # type: ignore[index]
+    key, rest, axis, inv_len = args[0], args[1:-2], args[-2], args[-1]  # type: ignore[index]
+    cond = next(k for k, ln in enumerate(lines) if ln.strip() == "if i0 + j == nk:")
+    variants = {
+        "draw loop": lines[: loops[1]],
+        "+ arithmetic loop": lines[: loops[2]],
+        "+ binning and cell statistics, without the condition number": lines[:cond] + lines[loops[3] :],
+        "+ the condition number (every 256th sample)": lines[: loops[3]] + tail,
+        "whole kernel (+ the bits' scatter)": lines,
+    }
+    rows = []
+    for label, part in variants.items():
+        f = compile_source("\n".join(part) + "\n", "dx")
+        rows.append((label, ns_per_sample(lambda a, b, f=f: f(key, a, b, *rest, c.bits, c.hits, axis, inv_len, c.wmax,
+                                                               c.wsum, ds.COND_EVERY, c.kmax, c.ksum, c.kcnt),
+                                          n=1 << 22)))  # fmt: skip
+    print(f"## dexterity map kernel, {robot.name} ({layout}, {c.bits.nbytes / 2**20:.1f} MB of bits per thread)\n")
+    print("| loops, cumulative | ns per sample | samples/s, one thread |\n|---|---:|---:|")
+    for label, ns in rows:
+        print(f"| {label} | {ns:.1f} | {1e9 / ns:.3g} |")
+    print()
+    return rows
+
+
 def main() -> None:
-    names = sys.argv[1:] or ["wam7", "smokie"]
+    names = [a for a in sys.argv[1:] if a != "--dexterity"] or ["wam7", "smokie"]
     peak, lanes = fma_peak()
     clock = peak / lanes / 2  # two FMA ports per core: GHz
     print(f"# Kernel profile, one thread; {machine()}; MJWS_VECTOR_BITS={os.environ.get('MJWS_VECTOR_BITS', '256')}\n")
@@ -208,7 +260,7 @@ def main() -> None:
         print("| part | ns per sample | samples/s, one thread |\n|---|---:|---:|")
         for label, ns in rows:
             print(f"| {label} | {ns:.1f} | {1e9 / ns:.3g} |")
-        print("\n| main loop, per sample | instructions |\n|---|---:|")
+        print("\n| vector loops (draw, arithmetic), per sample | instructions |\n|---|---:|")
         for kind, count in sorted(mix.items(), key=lambda kv: -kv[1]):
             print(f"| {kind} | {count:.1f} |")
         floor = rows[0][1] - rows[1][1]  # the scatter loop, in place: whole kernel minus its arithmetic
@@ -229,3 +281,5 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
+    for name in ("ur5e", "wam7"):
+        dexterity_rows(mjws.load_robot(name))
