@@ -6,16 +6,18 @@ wrist centre (:mod:`mjws.references`), and marks the cells the continuum volume 
 from (:mod:`mjws.continuum`): the sampled point in coordinates of the sweep joint's axis, with
 that joint's own motion taken out.
 
-Layout (per block of :data:`_B` samples): a first loop that LLVM vectorises does everything
-that is arithmetic — draw, chain, reaches, the voxel and sweep-cell indices, the angles — and
-keeps its reductions (extremes, the farthest sample) per lane, so it has no loop-carried
-dependence; a second, scalar loop only scatters into the grid and the sweep cells, so that many
-samples' cache misses are in flight at once. Joint values are not stored: the few samples that
-need theirs (the farthest one, captures) draw them again from their index.
+Layout (per block of :data:`_B` samples): a loop draws the joints; a second, which LLVM vectorises,
+does everything else that is arithmetic — the points carried back joint by joint
+(:func:`mjws.codegen.points_code`), reaches, the voxel and sweep-cell indices, the angles — and keeps
+its reductions (extremes, the farthest sample) per lane, so it has no loop-carried dependence; a
+third, scalar loop only scatters into the grid and the sweep cells, so that many samples' cache
+misses are in flight at once. Joint values are not kept: the few samples that need theirs (the
+farthest one, captures) draw them again from their index.
 """
 
 from __future__ import annotations
 
+import re
 from typing import TYPE_CHECKING
 
 from mjws import streams
@@ -97,11 +99,12 @@ def _sweep_scatter(mode: int, ncut: int) -> list[str]:
     return out
 
 
-def _draw(robot: Robot, method: str, seed: str | None = None) -> list[str]:
+def _draw(robot: Robot, method: str, seed: str | None = None, joints: set[int] | None = None) -> list[str]:
     """Lines drawing ``x0 … x{dof-1}`` of sample ``i`` (the limits and steps hoisted to ``lo_k``, ``span_k``,
-    ``sig_k``). ``seed``: for ``"perturb"`` in the first loop, the source of joint k of the sample's seed
-    configuration (``{k}`` in it), read from the block's scratch; else it is read from ``seeds`` (an integer
-    remainder per sample would keep the loop from vectorising)."""
+    ``sig_k``); only ``joints`` if given (each joint has its own counters, so the others do not change).
+    ``seed``: for ``"perturb"`` in the first loop, the source of joint k of the sample's seed configuration
+    (``{k}`` in it), read from the block's scratch; else it is read from ``seeds`` (an integer remainder per
+    sample would keep the loop from vectorising)."""
     dof = robot.dof
     unit = streams.unit_source("z")
     if seed is None:
@@ -109,7 +112,7 @@ def _draw(robot: Robot, method: str, seed: str | None = None) -> list[str]:
     draw = {"perturb": [streams.counter_source("i", 2 * dof)], "uniform": [streams.counter_source("i", dof)]}.get(
         method, []
     )
-    for k in range(dof):
+    for k in sorted(joints) if joints is not None else range(dof):
         if method == "kronecker":
             draw += [f"z = shifts[{k}] + np.uint64(i) * ALPHA{k}", f"x{k} = lo_{k} + span_{k} * {unit}"]
         elif method == "perturb":  # counters 2·(i·dof + k) + 1 and + 2
@@ -264,13 +267,16 @@ def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", s
         *[f"    sc[{(nrows + k) * B} + j] = seeds[sr * {dof} + {k}]" for k in range(dof)],
         "    sr = 0 if sr + 1 == nseeds else sr + 1",
     ] if method == "perturb" else []  # fmt: skip
-    first = _draw(robot, method, f"sc[{nrows * B} + {{k}} * {B} + j]")
-    xrow = nrows + (dof if method == "perturb" else 0)
-    drawloop = ["for j in range(m):", "    i = i0 + j", *indent(first, 4),
-                *[f"    sc[{(xrow + k) * B} + j] = x{k}" for k in range(dof)]]  # fmt: skip
-    body = [*[f"x{k} = sc[{(xrow + k) * B} + j]" for k in range(dof)], *chain, *_reach_lines(robot, frame, points)]
-    body.append(f"qsw = x{sweep}" if sweep >= 0 else "qsw = 0.0")
+    body = [*chain, *_reach_lines(robot, frame, points), f"qsw = x{sweep}" if sweep >= 0 else "qsw = 0.0"]
     body += _lane_lines() + _sweep_first(mode, ncut)
+    # The draw in a loop of its own (measured faster than fused: fewer live values), of the joints the
+    # arithmetic uses (the WAM's position does not depend on joint 7).
+    used = {k for k in range(dof) if re.search(rf"\bx{k}\b", "\n".join(body))}
+    xrow = nrows + (dof if method == "perturb" else 0)
+    drawloop = ["for j in range(m):", "    i = i0 + j",
+                *indent(_draw(robot, method, f"sc[{nrows * B} + {{k}} * {B} + j]", used), 4),
+                *[f"    sc[{(xrow + k) * B} + j] = x{k}" for k in sorted(used)]]  # fmt: skip
+    body = [f"x{k} = sc[{(xrow + k) * B} + j]" for k in sorted(used)] + body
     hoist = [f"{p}_{k} = {p}[{k}]" for p in ("lo", "span", "sig") for k in range(dof)]
     hoist += [f"ax{k} = axis[{k}]" for k in range(12)]
     hoist += ["cx, cy, cz = center[0], center[1], center[2]", "ox, oy, oz = origin[0], origin[1], origin[2]"]
