@@ -23,7 +23,7 @@ __all__ = ["CHUNK", "call_size", "chunks", "connect", "map_chunks", "workers"]
 
 T = TypeVar("T")
 
-# Samples per task: ~0.7 s of a single-threaded worker's kernel, against ~50 ms of a task's own cost (fresh
+# Samples per task: ~0.45 s of a single-threaded worker's WAM kernel, against 35–50 ms of a task's own cost (fresh
 # accumulators, and sending a grid of a few MB back to the client; benchmarks/scale.py).
 CHUNK = 1 << 24
 
