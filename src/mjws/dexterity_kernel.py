@@ -176,9 +176,11 @@ def dexterity_source(robot: Robot, frame: int | None, layout: str = "voxels") ->
     and fixed-point sum (``wsum``); every sample whose index is a multiple of ``kevery`` also adds its
     inverse condition number to ``kmax``, ``ksum`` (fixed point) and ``kcnt``.
 
-    Two loops per block of ``_B`` samples, as in the workspace kernel: the first (draw, chain, pose,
-    Jacobian, Gram matrix, unrolled Cholesky) is straight-line code over structure-of-arrays scratch that
-    LLVM vectorises; the second bins and scatters one sample at a time."""
+    Four loops per block of ``_B`` samples, as in the workspace kernel: the draw; the arithmetic (chain,
+    pose, Jacobian, Gram matrix, unrolled Cholesky, cell, angles, band and roll bin), straight-line code over
+    structure-of-arrays scratch that LLVM vectorises; the binning and the cell statistics, one sample at a
+    time, gathering every ``kevery``-th sample's Gram matrix into a batch whose condition numbers are solved
+    together (:data:`mjws.vecmath.EIG_RATIOS`, also after the last block); and the bits' scatter alone."""
     dof = robot.dof
     B = _B
     code = chain_code(robot, frame, [f"x{k}" for k in range(dof)])
