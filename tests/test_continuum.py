@@ -115,3 +115,31 @@ def test_a_partial_turn_of_almost_a_full_circle_matches_the_revolution() -> None
 def test_a_frame_before_the_sweep_joint_has_no_volume() -> None:
     ws = mjws.sample_workspace(mjws.load_robot("wam7"), 10_000, frame=0)
     assert (ws.continuum_method, ws.volume_continuum_m3) == ("none", 0.0)
+
+
+def test_diamond_angles_order_like_angles_and_turn_back_exactly() -> None:
+    """A partial turn's angles are recorded as diamond angles (mjws.vecmath.pseudo_angle_lines, one division
+    instead of atan2): strictly increasing with the angle in [0, 2π) over 2e5 random directions, the axes and
+    the diagonals, so a cell's extremes are the angles' extremes; turned back (continuum.angle_of_pseudo)
+    within 1e-14 rad (a few ulp of 2π) of numpy's arctan2; never-reached cells (±inf) stay ±inf."""
+    import numpy as np
+
+    from mjws.continuum import angle_of_pseudo
+    from mjws.vecmath import pseudo_angle_lines
+
+    body = "\n".join("    " + ln for ln in pseudo_angle_lines("x", "y", "p"))
+    ns: dict = {}
+    exec(f"def diamond(x, y):\n{body}\n    return p\n", ns)
+    rng = np.random.default_rng(0)
+    t = np.concatenate([rng.uniform(-4.0, 4.0, 200_000), np.arange(8) * math.pi / 4])
+    r = rng.uniform(1e-3, 2.0, t.size)
+    x, y = r * np.cos(t), r * np.sin(t)
+    x[-8:] = [1.0, 1.0, 0.0, -1.0, -1.0, -1.0, 0.0, 1.0]  # the axes and diagonals exactly
+    y[-8:] = [0.0, 1.0, 1.0, 1.0, 0.0, -1.0, -1.0, -1.0]
+    p = np.array([ns["diamond"](float(a), float(b)) for a, b in zip(x, y, strict=True)])
+    angle = np.arctan2(y, x) % (2 * math.pi)
+    order = np.argsort(angle, kind="stable")
+    assert np.all(np.diff(p[order]) >= 0.0) and np.all((p >= 0.0) & (p < 4.0))
+    assert np.all(np.diff(p[order])[np.diff(angle[order]) > 1e-12] > 0.0)  # strictly, where the angles differ
+    np.testing.assert_allclose(angle_of_pseudo(p), angle, rtol=0, atol=1e-14)
+    assert list(angle_of_pseudo(np.array([np.inf, -np.inf]))) == [np.inf, -np.inf]

@@ -125,6 +125,16 @@ def plan(robot: Robot, frame: int | None, geometry: GridGeometry) -> SweepPlan:
     return SweepPlan(method, mode, 0, axis, c2, n1, 2 * n1 + 1, 0.0, -(n1 + 0.5) * c2, span, j.direction, ncut)
 
 
+def angle_of_pseudo(p: npt.NDArray) -> npt.NDArray[np.float64]:
+    """The angle in ``[0, 2π]`` of diamond angles ``p`` in ``[0, 4]`` (:func:`mjws.vecmath.pseudo_angle_lines`,
+    the kernel's record of a partial turn's angles); ±inf (a cell never reached) stays as it is."""
+    p = np.asarray(p, dtype=np.float64)
+    finite = np.isfinite(p)
+    q = np.floor(np.where(finite, p, 0.0))
+    f = np.where(finite, p, 0.0) - q
+    return np.where(finite, q * (math.pi / 2.0) + np.arctan2(f, 1.0 - f), p)
+
+
 def _pool(a: npt.NDArray, k: int, offset: int, how: str) -> npt.NDArray:
     """Cells of ``k × k`` cells (lattice shifted by ``offset`` on both axes), reduced by ``how``
     (``any``, ``min``, ``max``; trailing axes are kept)."""

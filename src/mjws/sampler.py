@@ -15,7 +15,7 @@ import numpy.typing as npt
 
 from mjws import streams
 from mjws._types import ArrayF, ArrayI, ArrayU32
-from mjws.continuum import plan
+from mjws.continuum import angle_of_pseudo, plan
 from mjws.grid import grid_geometry
 from mjws.jit import num_threads, robot_kernel, run_chunks
 from mjws.limits import check_memory, memory_budget
@@ -272,6 +272,8 @@ class Sampler:
         if self.sweep.mode == 1:
             return {"cells": out["cells"]}
         ext = out["ext"].reshape(n, self.sweep.ncut, 2)
+        if self.sweep.mode == 2:  # the kernel records diamond angles: the same extremes, cheaper
+            return {"lo": angle_of_pseudo(ext[..., 0]), "hi": angle_of_pseudo(ext[..., 1])}
         return {"lo": ext[..., 0], "hi": ext[..., 1]}
 
     def sparse_bits(self) -> npt.NDArray[np.uint8]:

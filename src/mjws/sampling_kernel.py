@@ -17,6 +17,7 @@ farthest one, captures) draw them again from their index.
 
 from __future__ import annotations
 
+import math
 import re
 from typing import TYPE_CHECKING
 
@@ -24,7 +25,7 @@ from mjws import streams
 from mjws.codegen import Lin, points_code
 from mjws.kernels import header, indent
 from mjws.references import references
-from mjws.vecmath import ATAN_CONSTANTS, atan2_lines
+from mjws.vecmath import pseudo_angle_lines
 
 if TYPE_CHECKING:
     from mjws.robot import Robot
@@ -55,10 +56,13 @@ def _row(r: int) -> str:
     return f"sc[{r * _B} + j]"
 
 
-def _sweep_first(mode: int, ncut: int) -> list[str]:
+def _sweep_first(mode: int, ncut: int, trig: tuple[str, str] = ("", "")) -> list[str]:
     """First-loop lines: the sweep cell (``si`` row 1) and the values its scatter takes (``sc`` rows from
     :data:`_ANG`). Mode 1: full turn, the (ρ, ζ) cell; 2: partial turn, per cut k the angle ``φ − s·q``
-    measured from ``2πk/ncut`` in ``[0, 2π)``; 3: slide, the extent ``ζ − s·q`` in the (u, w) cell."""
+    measured from ``2πk/ncut``, as a diamond angle in ``[0, 4)`` (strictly increasing with the angle in
+    ``[0, 2π)``; :func:`mjws.continuum.angle_of_pseudo` turns the extremes back): the point turned back by the
+    sweep joint (``trig``: the names of its sin and cos, ``s·q`` included) and by the cut; 3: slide, the
+    extent ``ζ − s·q`` in the (u, w) cell."""
     if mode == 0:
         return []
     out = [*_SWEEP_COORDS, "q0 = sdir * qsw"]
@@ -77,10 +81,19 @@ def _sweep_first(mode: int, ncut: int) -> list[str]:
     ]
     if mode == 1:
         return [*out, f"si[{_B} + j] = i1 * n2 + i2"]
-    out += [*atan2_lines("sw_w", "sw_u", "sw_phi"), f"si[{_B} + j] = {2 * ncut} * (i1 * n2 + i2)", "phi = sw_phi - q0"]
+    sq, cq = trig
+    out += [f"si[{_B} + j] = {2 * ncut} * (i1 * n2 + i2)",
+            f"pu = {cq} * sw_u + {sq} * sw_w", f"pw = {cq} * sw_w - {sq} * sw_u"]  # fmt: skip
     for k in range(ncut):
-        out += [f"a = phi - {k * 2.0 / ncut!r} * PI", f"{_row(_ANG + k)} = a - TWO_PI * np.floor(a * INV_TWO_PI)"]
+        c, s = _snap(math.cos(2.0 * math.pi * k / ncut)), _snap(math.sin(2.0 * math.pi * k / ncut))
+        out += [f"ku = {c!r} * pu + {s!r} * pw", f"kw = {c!r} * pw - {s!r} * pu"]
+        out += pseudo_angle_lines("ku", "kw", _row(_ANG + k))
     return out
+
+
+def _snap(v: float) -> float:
+    """A cut's cosine or sine, exactly 0 or ±1 where it is within 1e-15 of one."""
+    return next((t for t in (0.0, 1.0, -1.0) if abs(v - t) < 1e-15), v)
 
 
 def _sweep_scatter(mode: int, ncut: int) -> list[str]:
@@ -268,7 +281,8 @@ def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", s
         "    sr = 0 if sr + 1 == nseeds else sr + 1",
     ] if method == "perturb" else []  # fmt: skip
     body = [*chain, *_reach_lines(robot, frame, points), f"qsw = x{sweep}" if sweep >= 0 else "qsw = 0.0"]
-    body += _lane_lines() + _sweep_first(mode, ncut)
+    row = robot.free[sweep] if sweep >= 0 else -1
+    body += _lane_lines() + _sweep_first(mode, ncut, (f"s{row}", f"c{row}"))
     # The draw in a loop of its own (measured faster than fused: fewer live values), of the joints the
     # arithmetic uses (the WAM's position does not depend on joint 7).
     used = {k for k in range(dof) if re.search(rf"\bx{k}\b", "\n".join(body))}
@@ -283,14 +297,10 @@ def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", s
     lines = [
         *header(),
         *streams.KERNEL_CONSTANTS,
-        *[f"{k} = {v!r}" for k, v in ATAN_CONSTANTS.items()],
         "SQRT6 = 6.0 ** 0.5",
-        "PI = math.pi",
-        "TWO_PI = 2.0 * math.pi",
-        "INV_TWO_PI = 0.5 / math.pi",
         *[f"ALPHA{k} = np.uint64({a})" for k, a in enumerate(streams.kronecker_alphas(dof))],
         "",
-        # error_model="numpy": no zero check per division (the branch-free atan2 divides), so the first loop
+        # error_model="numpy": no zero check per division (the diamond angle divides), so the arithmetic loop
         # stays vectorised; every divisor is nonzero or guarded by a select.
         "@numba.njit(nogil=True, cache=True, fastmath={'contract'}, boundscheck=False, error_model='numpy')",
         "def ws(key, shifts, seeds, nseeds, sig, start, stop, lo, span, origin, inv_voxel, nx, ny, nz,",

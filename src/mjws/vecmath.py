@@ -10,7 +10,7 @@ differs from numpy's only for an angle within ~1e-15 rad of a bin edge.
 
 from __future__ import annotations
 
-__all__ = ["ATAN_CONSTANTS", "EIG_RATIOS", "atan2_lines"]
+__all__ = ["ATAN_CONSTANTS", "EIG_RATIOS", "atan2_lines", "pseudo_angle_lines"]
 
 ATAN_CONSTANTS = {
     "AT_P0": -8.750608600031904122785e-01,
@@ -49,6 +49,22 @@ def atan2_lines(y: str, x: str, out: str) -> list[str]:
         "r_a = ((AT_PIO2 - r_a) + AT_MOREBITS) if ay_a > ax_a else r_a",
         f"r_a = (AT_PI - r_a) if {x} < 0.0 else r_a",
         f"{out} = -r_a if {y} < 0.0 else r_a",
+    ]
+
+
+def pseudo_angle_lines(x: str, y: str, out: str) -> list[str]:
+    """Lines setting ``out`` to the diamond angle of ``(x, y)`` in ``[0, 4)``: the quadrant (0 … 3, counter-
+    clockwise from +x) plus, within it, the turned vector's ``y / (|x| + |y|)`` — strictly increasing with the
+    angle ``atan2(y, x)`` taken in ``[0, 2π)``, so extremes of it are the angle's extremes (its inverse:
+    :func:`mjws.continuum.angle_of_pseudo`), for one division and no polynomial. Names ending ``_d`` are
+    scratch."""
+    return [
+        f"up_d = {y} >= 0.0",
+        f"right_d = {x} >= 0.0",
+        f"den_d = abs({x}) + abs({y})",
+        f"num_d = ({y} if right_d else -{x}) if up_d else ({x} if right_d else -{y})",
+        "base_d = (0.0 if right_d else 1.0) if up_d else (3.0 if right_d else 2.0)",
+        f"{out} = base_d + num_d / (den_d if den_d > 0.0 else 1.0)",
     ]
 
 
