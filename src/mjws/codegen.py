@@ -23,7 +23,7 @@ import numpy as np
 if TYPE_CHECKING:
     from mjws.robot import Robot
 
-__all__ = ["SINCOS_CONSTANTS", "ChainCode", "Lin", "chain_code", "points_code"]
+__all__ = ["SINCOS_CONSTANTS", "ChainCode", "Lin", "chain_code", "points_code", "snap"]
 
 _SNAP = 1e-15
 
@@ -48,7 +48,8 @@ SINCOS_CONSTANTS = {
 }
 
 
-def _snap(x: float) -> float:
+def snap(x: float) -> float:
+    """``x``, or exactly 0 or ±1 where it is within 1e-15 of one (constants of the chain)."""
     for target in (0.0, 1.0, -1.0):
         if abs(x - target) < _SNAP:
             return target
@@ -64,14 +65,14 @@ class Lin:
 
     @staticmethod
     def of(value: float) -> Lin:
-        return Lin({}, _snap(value))
+        return Lin({}, snap(value))
 
     @property
     def is_const(self) -> bool:
         return not self.terms
 
     def scaled(self, k: float) -> Lin:
-        k = _snap(k)
+        k = snap(k)
         if k == 0.0:
             return Lin()
         return Lin({n: c * k for n, c in self.terms.items()}, self.const * k)
@@ -80,7 +81,7 @@ class Lin:
         terms = dict(self.terms)
         for n, c in other.terms.items():
             terms[n] = terms.get(n, 0.0) + c
-        return Lin({n: _snap(c) for n, c in terms.items() if _snap(c) != 0.0}, _snap(self.const + other.const))
+        return Lin({n: snap(c) for n, c in terms.items() if snap(c) != 0.0}, snap(self.const + other.const))
 
     def expr(self) -> str:
         parts = []
@@ -112,6 +113,11 @@ def _sincos_lines(x: str, s: str, c: str) -> list[str]:
         f"{s} = sq_ * cr_ + cq_ * sr_",
         f"{c} = cq_ * cr_ - sq_ * sr_",
     ]
+
+
+def _joint_trig(x: str, s: str, c: str, direction: int) -> list[str]:
+    """sin and cos of a revolute joint's motion ``Rz(direction·x)`` (sin is odd, cos even)."""
+    return _sincos_lines(x, s, c) + ([f"{s} = -{s}"] if direction < 0 else [])
 
 
 @dataclass
@@ -175,9 +181,7 @@ def chain_code(robot: Robot, frame: int | None, inputs: list[str]) -> ChainCode:
             x = inputs[free_pos[i]]
             if joint.type == "revolute":
                 s, c = f"s{i}", f"c{i}"
-                lines.extend(_sincos_lines(x, s, c))
-                if joint.direction < 0:  # Rz(-q): sin is odd, cos even
-                    lines.append(f"{s} = -{s}")
+                lines.extend(_joint_trig(x, s, c, joint.direction))
                 newM = []
                 for r in range(3):
                     m0, m1 = M[r][0], M[r][1]
@@ -265,9 +269,7 @@ def points_code(
                     s, c = f"s{i}", f"c{i}"
                     if i not in emitted:
                         emitted.add(i)
-                        lines.extend(_sincos_lines(x, s, c))
-                        if joint.direction < 0:  # Rz(-q): sin is odd, cos even
-                            lines.append(f"{s} = -{s}")
+                        lines.extend(_joint_trig(x, s, c, joint.direction))
                     vx, vy = v[0], v[1]
                     nx = _times(vx, c, new_var).plus(_times(vy, s, new_var).scaled(-1.0))
                     ny = _times(vx, s, new_var).plus(_times(vy, c, new_var))

@@ -99,6 +99,11 @@ _BINNING = [
 _SCATTER = [f"bits[int(ps[j])] |= np.uint64(1) << np.uint64(int(ps[{2 * _B} + j]))"]
 
 
+def _gram_size(code: ChainCode) -> int:
+    """The Gram matrix's order: 6 from six joints moving the frame on, their number below."""
+    return min(6, len(code.axes))
+
+
 def _gram(robot: Robot, code: ChainCode, jac: list[str]) -> tuple[int, list[list[str]]]:
     """The Gram matrix of the scaled Jacobian (entries ``jac``, ``(6, dof)`` row-major) as expressions,
     over the columns of the joints that move the mapped frame (``m`` of them): ``J̃ J̃ᵀ`` (6 × 6) from six
@@ -106,7 +111,7 @@ def _gram(robot: Robot, code: ChainCode, jac: list[str]) -> tuple[int, list[list
     dof = robot.dof
     col = {row: k for k, row in enumerate(robot.free)}
     cols = [col[row] for row, _, _ in code.axes]
-    n = 6 if len(cols) >= 6 else len(cols)
+    n = _gram_size(code)
 
     def entry(a: int, b: int) -> str:
         if len(cols) >= 6:
@@ -187,13 +192,12 @@ def dexterity_source(robot: Robot, frame: int | None, layout: str = "voxels") ->
     e = code.entries
     pose = [e[r][3].expr() for r in range(3)] + [e[r][2].expr() for r in range(3)] + [e[r][0].expr() for r in range(3)]
     unit = streams.unit_source("z")
-    first: list[str] = [streams.counter_source("i", dof)]
-    for k in range(dof):
-        first += [*streams.mix_step_source(k + 1), f"x{k} = lo[{k}] + span[{k}] * {unit}"]
-        first.append(f"qs[{(5 + k) * B} + j] = x{k}")
     # The draw runs in a loop of its own (measured faster than fused with the chain: fewer live values),
     # writing the joint values the first loop reads back.
-    drawn = first
+    drawn = [streams.counter_source("i", dof)]
+    for k in range(dof):
+        drawn += [*streams.mix_step_source(k + 1), f"x{k} = lo[{k}] + span[{k}] * {unit}"]
+        drawn.append(f"qs[{(5 + k) * B} + j] = x{k}")
     first = [f"x{k} = qs[{(5 + k) * B} + j]" for k in range(dof)]
     first += code.lines
     first += [f"dd_p{r} = {pose[r]}" for r in range(3)]
@@ -281,6 +285,6 @@ def dexterity_source(robot: Robot, frame: int | None, layout: str = "voxels") ->
         "        for j in range(m):",
         *indent(_SCATTER, 12),
         "    if nkb > 0:",
-        *indent(_flush_lines(_gram(robot, code, [""] * (6 * dof))[0]), 8),
+        *indent(_flush_lines(_gram_size(code)), 8),
     ]
     return "\n".join(lines) + "\n"

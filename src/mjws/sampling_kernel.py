@@ -22,7 +22,7 @@ import re
 from typing import TYPE_CHECKING
 
 from mjws import streams
-from mjws.codegen import Lin, points_code
+from mjws.codegen import Lin, points_code, snap
 from mjws.kernels import header, indent
 from mjws.references import references
 from mjws.vecmath import pseudo_angle_lines
@@ -85,15 +85,10 @@ def _sweep_first(mode: int, ncut: int, trig: tuple[str, str] = ("", "")) -> list
     out += [f"si[{_B} + j] = {2 * ncut} * (i1 * n2 + i2)",
             f"pu = {cq} * sw_u + {sq} * sw_w", f"pw = {cq} * sw_w - {sq} * sw_u"]  # fmt: skip
     for k in range(ncut):
-        c, s = _snap(math.cos(2.0 * math.pi * k / ncut)), _snap(math.sin(2.0 * math.pi * k / ncut))
+        c, s = snap(math.cos(2.0 * math.pi * k / ncut)), snap(math.sin(2.0 * math.pi * k / ncut))
         out += [f"ku = {c!r} * pu + {s!r} * pw", f"kw = {c!r} * pw - {s!r} * pu"]
         out += pseudo_angle_lines("ku", "kw", _row(_ANG + k))
     return out
-
-
-def _snap(v: float) -> float:
-    """A cut's cosine or sine, exactly 0 or ±1 where it is within 1e-15 of one."""
-    return next((t for t in (0.0, 1.0, -1.0) if abs(v - t) < 1e-15), v)
 
 
 def _sweep_scatter(mode: int, ncut: int) -> list[str]:

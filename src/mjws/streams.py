@@ -155,8 +155,12 @@ KERNEL_CONSTANTS = [
 
 def mix_source(counter: str, out: str = "z") -> list[str]:
     """Kernel source lines setting ``out`` to ``mix64(key + counter·G)`` (``key`` a ``uint64`` in scope)."""
+    return [f"{out} = key + np.uint64({counter}) * GOLD", *_mix_lines(out)]
+
+
+def _mix_lines(out: str) -> list[str]:
+    """SplitMix64's output function applied to ``out`` in place (kernel source)."""
     return [
-        f"{out} = key + np.uint64({counter}) * GOLD",
         f"{out} = ({out} ^ ({out} >> S30)) * M1",
         f"{out} = ({out} ^ ({out} >> S27)) * M2",
         f"{out} = {out} ^ ({out} >> S31)",
@@ -172,7 +176,7 @@ def counter_source(index: str, stride: int, out: str = "zb") -> str:
 def mix_step_source(step: int, base: str = "zb", out: str = "z") -> list[str]:
     """Kernel source lines setting ``out`` to ``mix64(key + (index·stride + step)·G)``, ``base`` from
     :func:`counter_source` (the same value as :func:`mix_source` of that counter: wrapping arithmetic)."""
-    return [f"{out} = {base} + np.uint64({(step * GOLDEN) & MASK})", *mix_source("0", out)[1:]]
+    return [f"{out} = {base} + np.uint64({(step * GOLDEN) & MASK})", *_mix_lines(out)]
 
 
 def unit_source(z: str = "z") -> str:
