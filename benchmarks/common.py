@@ -26,7 +26,7 @@ def machine() -> str:
     import numba
     import numpy
 
-    from mjws.jit import num_threads
+    from mjws.jit.runtime import num_threads
 
     cpu = platform.processor() or platform.machine()
     return (

@@ -43,7 +43,7 @@ def main() -> None:
     print("| what | seconds | configs/s |")
     print("|---|---:|---:|")
     print(f"| MuJoCo batch forward alone | {forward:.2f} | {args.n / forward:.3g} |")
-    print(f"| mjws.crosscheck (forward + compiled comparison) | {total:.2f} | {args.n / total:.3g} |")
+    print(f"| mjws.formats.crosscheck (forward + compiled comparison) | {total:.2f} | {args.n / total:.3g} |")
     print(f"\n{report.line()}")
 
 

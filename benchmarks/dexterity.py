@@ -20,10 +20,10 @@ from common import best_of, machine, rerun_with_512_bit_vectors, table
 from fk import numpy_chain
 
 import mjws
-from mjws.dexterity_sampling import dexterity_map
-from mjws.orientation_bins import orientation_bins
-from mjws.streams import random_configurations
-from mjws.transforms import quat_to_matrix
+from mjws.dexterity.bins import orientation_bins
+from mjws.dexterity.sampling import dexterity_map
+from mjws.jit.streams import random_configurations
+from mjws.kinematics.transforms import quat_to_matrix
 
 
 def numpy_map(robot: mjws.Robot, n: int) -> int:
@@ -34,7 +34,7 @@ def numpy_map(robot: mjws.Robot, n: int) -> int:
 
 
 def accuracy(
-    robot: mjws.Robot, m: mjws.dexterity.DexterityMap, n: int = 3000, seed: int = 1
+    robot: mjws.Robot, m: mjws.dexterity.map.DexterityMap, n: int = 3000, seed: int = 1
 ) -> tuple[float, float, float, float]:
     rng = np.random.default_rng(seed)
     centre = np.asarray(m.axis[:3]) if m.axis else robot.base[:3, 3]

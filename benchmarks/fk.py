@@ -18,9 +18,9 @@ import numpy as np
 from common import best_of, machine, table
 
 import mjws
-from mjws.jit import kernel_module
-from mjws.kernels import fk_source
-from mjws.streams import random_configurations
+from mjws.jit.kernels import fk_source
+from mjws.jit.runtime import kernel_module
+from mjws.jit.streams import random_configurations
 
 
 def transmat(a: float, alpha: float, d: float, theta: float) -> np.ndarray:

@@ -34,11 +34,11 @@ import numpy as np
 from common import machine
 
 import mjws
-from mjws import streams
-from mjws.codegen import SINCOS_CONSTANTS, _sincos_lines
-from mjws.jit import configure_vectors
-from mjws.sampler import Sampler
-from mjws.sampling_kernel import workspace_source
+from mjws.jit import streams
+from mjws.jit.codegen import SINCOS_CONSTANTS, _sincos_lines
+from mjws.jit.runtime import configure_vectors
+from mjws.workspace.kernel import workspace_source
+from mjws.workspace.sampler import Sampler
 
 _DIR = Path(tempfile.mkdtemp(prefix="mjws-profile-"))
 _count = [0]
@@ -185,8 +185,8 @@ def dexterity_rows(robot: mjws.Robot) -> list[tuple[str, float]]:
     """ns per sample of the dexterity kernel (default map), loop by loop: the draw; the arithmetic (chain,
     pose, Jacobian, Gram matrix, Cholesky, cell and angles); the binning and cell statistics (hits,
     manipulability, and every 256th sample's condition number, solved in batches); the bits' scatter."""
-    import mjws.dexterity_sampling as ds
-    from mjws.dexterity_kernel import dexterity_source
+    import mjws.dexterity.sampling as ds
+    from mjws.dexterity.kernel import dexterity_source
 
     seen: dict[str, object] = {}
     run = ds._threads

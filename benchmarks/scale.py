@@ -15,8 +15,8 @@ import time
 from common import best_of, machine, table
 
 import mjws
-from mjws import cluster
-from mjws.dexterity_sampling import dexterity_map
+from mjws.dexterity.sampling import dexterity_map
+from mjws.jit import cluster
 
 
 def main() -> None:

@@ -23,7 +23,18 @@ def main() -> None:
         for run in ("first (cold kernel cache)", "second (warm)"):
             out = Path(tmp) / f"out{len(times)}"
             t0 = time.perf_counter()
-            cmd = [sys.executable, "-m", "mjws.cli", "study", "smokie", "wam6", "--samples", "20000", "--out", str(out)]
+            cmd = [
+                sys.executable,
+                "-m",
+                "mjws.cli.app",
+                "study",
+                "smokie",
+                "wam6",
+                "--samples",
+                "20000",
+                "--out",
+                str(out),
+            ]
             subprocess.run(cmd, env=env, check=True, capture_output=True)
             times.append((run, time.perf_counter() - t0))
             pngs = sorted(p.name for p in (out / "wam6").glob("*.png"))

@@ -21,9 +21,9 @@ from common import best_of, machine, rerun_with_512_bit_vectors, table
 from fk import numpy_chain
 
 import mjws
-from mjws.sampler import Sampler
-from mjws.sampling import sample_workspace
-from mjws.streams import random_configurations
+from mjws.jit.streams import random_configurations
+from mjws.workspace.sampler import Sampler
+from mjws.workspace.sampling import sample_workspace
 
 
 def numpy_workspace(robot: mjws.Robot, n: int, voxel: float) -> float:

@@ -20,7 +20,7 @@ import mujoco
 import numpy as np
 
 import mjws
-from mjws.catalog import models_dir
+from mjws.spec.catalog import models_dir
 
 
 def reach_targets(name: str, *, targets: int = 5, seed: int = 1, seconds: float = 3.0) -> list[float]:

@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 import mjws
-from mjws.streams import random_configurations
+from mjws.jit.streams import random_configurations
 
 
 def random_q(robot: mjws.Robot, n: int, seed: int) -> np.ndarray:
@@ -24,7 +24,7 @@ def random_robot(
     seed: int, *, n: int | None = None, convention: str | None = None, prismatic: bool = True
 ) -> mjws.Robot:
     """A random but valid robot: arbitrary twists, offsets, base and tool, some prismatic and locked joints."""
-    from mjws.transforms import xyz_rpy_to_transform
+    from mjws.kinematics.transforms import xyz_rpy_to_transform
 
     rng = np.random.default_rng(seed)
     n = n or int(rng.integers(2, 8))
@@ -102,3 +102,61 @@ def random_robot_with_extras(seed: int, *, convention: str | None = None) -> mjw
     locked = {old_rows[i]: v for i, v in base.locked.items()}
     locked = {i: min(max(v, rows[i].limits[0]), rows[i].limits[1]) for i, v in locked.items()}
     return dataclasses.replace(base, joints=tuple(rows), locked=locked, dynamics=())
+
+
+# Closed-form workspaces (test_continuum, test_envelope): robots whose reachable set has an exact volume.
+
+
+def J(kind: str, *, limits: tuple[float, float], **kw: float) -> mjws.Joint:
+    values = dict(a=0.0, alpha=0.0, d=0.0, theta=0.0, offset=0.0)
+    values.update(kw)
+    return mjws.Joint(type=kind, limits=limits, home=min(max(0.0, limits[0]), limits[1]), **values)  # type: ignore[arg-type]
+
+
+def shell(yaw: tuple[float, float]) -> mjws.Robot:
+    return mjws.Robot(
+        name="shell",
+        convention="standard",
+        joints=(
+            J("revolute", alpha=math.pi / 2, limits=yaw),
+            J("revolute", alpha=math.pi / 2, limits=(0.0, math.pi)),  # pole to pole on one side
+            J("prismatic", limits=(0.3, 0.8)),
+        ),
+    )
+
+
+def torus(R: float = 0.5, r: tuple[float, float] = (0.05, 0.2)) -> mjws.Robot:
+    return mjws.Robot(
+        name="torus",
+        convention="standard",
+        joints=(
+            J("revolute", a=R, alpha=math.pi / 2, limits=(-math.pi, math.pi)),
+            J("revolute", alpha=math.pi / 2, limits=(-math.pi, math.pi)),
+            J("prismatic", limits=r),
+        ),
+    )
+
+
+def box(x: tuple[float, float], y: tuple[float, float], z: tuple[float, float]) -> mjws.Robot:
+    return mjws.Robot(
+        name="box",
+        convention="standard",
+        joints=(
+            J("prismatic", theta=math.pi / 2, alpha=math.pi / 2, limits=z),
+            J("prismatic", theta=math.pi / 2, alpha=math.pi / 2, limits=x),
+            J("prismatic", limits=y),
+        ),
+    )
+
+
+FULL, PART = (-math.pi, math.pi), (math.radians(-100.0), math.radians(60.0))
+SHELL = 4.0 / 3.0 * math.pi * (0.8**3 - 0.3**3)
+
+
+CASES = {
+    "full shell": (shell(FULL), SHELL, "revolution"),
+    "partial shell": (shell(PART), SHELL * (PART[1] - PART[0]) / (2 * math.pi), "sweep-revolute"),
+    "torus": (torus(), 2 * math.pi**2 * 0.5 * (0.2**2 - 0.05**2), "revolution"),
+    "box, round limits": (box((0.0, 0.5), (0.1, 0.44), (-0.26, 0.2)), 0.5 * 0.34 * 0.46, "sweep-prismatic"),
+    "box": (box((0.013, 0.517), (0.101, 0.433), (-0.27, 0.191)), 0.504 * 0.332 * 0.461, "sweep-prismatic"),
+}

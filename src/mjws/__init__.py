@@ -1,23 +1,44 @@
-"""mjws: DH tables → validated MuJoCo models and Monte Carlo workspaces."""
+"""mjws: DH tables → validated MuJoCo models, Monte Carlo workspaces, dexterity maps and their pictures.
+
+The packages, lowest first (each imports only from those before it):
+
+* :mod:`mjws.core` — output files, bounds, units, views;
+* :mod:`mjws.jit` — generated, compiled, cached kernels; threads and Dask;
+* :mod:`mjws.kinematics` — :class:`Robot`, DH rows, transforms, reach references;
+* :mod:`mjws.spec` — TOML spec files in and out, the bundled catalogue;
+* :mod:`mjws.formats` — MJCF, URDF, any arm in (:func:`load_robot`), the cross-check, pose files;
+* :mod:`mjws.workspace` — sampling, volume, reach, the envelope;
+* :mod:`mjws.dexterity` — dexterity maps, IK, pose queries;
+* :mod:`mjws.pictures` — figures, renders, the data sheet;
+* :mod:`mjws.study` — the one-command study and its report;
+* :mod:`mjws.cli` — the ``mjws`` command.
+
+Everything a user needs is handed out here; the old module paths of 0.1 still import (:mod:`mjws._compat`).
+"""
 
 from mjws import (
+    _compat,
     _gl,  # noqa: F401  (first: picks MuJoCo's GL backend before mujoco is imported)
-    mjcf,
 )
 from mjws._version import __version__
-from mjws.catalog import list_robots
-from mjws.crosscheck import CrosscheckReport, crosscheck
-from mjws.dexterity import DexterityMap
-from mjws.dexterity_sampling import dexterity_map
+from mjws.dexterity import DexterityMap, IKResult, dexterity_map, solve_ik
 from mjws.errors import ArgumentError, ArgumentTypeError, CheckError, MjwsError, RenderError, SpecError
-from mjws.ik import IKResult, solve_ik
-from mjws.mjcf import build_mjcf, build_scene, compile_model, write_model_folder
-from mjws.robot import Joint, LinkDynamics, Robot
-from mjws.sampling import sample_workspace
-from mjws.spec import load_robot, parse_spec
-from mjws.spec_writer import spec_toml
-from mjws.urdf import build_urdf
-from mjws.workspace import Workspace
+from mjws.formats import (
+    CrosscheckReport,
+    build_mjcf,
+    build_scene,
+    build_urdf,
+    compile_model,
+    load_robot,
+    mjcf,
+    write_model_folder,
+)
+from mjws.formats.crosscheck import crosscheck
+from mjws.kinematics import Joint, LinkDynamics, Robot
+from mjws.spec import list_robots, parse_spec, spec_toml
+from mjws.workspace import Envelope, Workspace, sample_workspace
+
+_compat.install()
 
 __all__ = [
     "ArgumentError",
@@ -25,6 +46,7 @@ __all__ = [
     "CheckError",
     "CrosscheckReport",
     "DexterityMap",
+    "Envelope",
     "IKResult",
     "Joint",
     "LinkDynamics",

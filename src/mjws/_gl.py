@@ -4,7 +4,7 @@ MuJoCo reads ``MUJOCO_GL`` when it is imported, and an unusable value makes ``im
 mujoco`` itself fail, which would take the whole package down with rendering. So, once,
 before anything imports mujoco: default to ``egl`` (headless, Mesa's llvmpipe on machines
 without a GPU), and if the value is unknown or its library is missing, remember why, drop
-the variable for this process, and let :mod:`mjws.render` report it in one line while
+the variable for this process, and let :mod:`mjws.pictures.render` report it in one line while
 everything that needs no GL still works.
 """
 

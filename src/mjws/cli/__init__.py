@@ -1,0 +1,9 @@
+"""The ``mjws`` command line: :mod:`~mjws.cli.app` parses and prints, :mod:`~mjws.cli.commands` calls the library.
+
+Nothing imports the CLI. Exit codes: 0 ok, 1 a check failed, 2 bad input or usage (one line on stderr),
+3 an internal error (a bug in mjws), 130 interrupted.
+"""
+
+from mjws.cli.app import main
+
+__all__ = ["main"]

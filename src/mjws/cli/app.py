@@ -1,0 +1,261 @@
+"""The ``mjws`` command line: argument parsing and printing only; the work is the library's.
+
+Exit status: 0 success, 1 a check failed, 2 bad input or usage, 3 an internal error (a bug
+in mjws), 130 interrupted. Errors are one line on stderr (``mjws: error: ...``), never a
+traceback; an internal error says that it is a bug, and ``--debug`` (or ``MJWS_DEBUG=1``)
+prints its traceback as well.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import traceback
+import warnings
+from collections.abc import Callable, Sequence
+from fractions import Fraction
+from typing import Any, NoReturn
+
+from mjws._version import __version__
+
+# MuJoCo picks its GL backend at import time: mjws._gl (imported first by the package)
+# defaults MUJOCO_GL to egl and disarms an unusable value; matplotlib gets Agg.
+from mjws.cli import commands
+from mjws.core.limits import MAX_CHECK_SAMPLES, MAX_SAMPLES, MAX_SEED, MAX_TARGETS
+from mjws.errors import MjwsError, MjwsWarning
+
+__all__ = ["EXIT_BUG", "build_parser", "main"]
+
+EXIT_BUG = 3
+
+
+class UsageError(Exception):
+    """Bad command-line usage (exit 2)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:  # one line, no usage dump
+        raise UsageError(f"{message} (see 'mjws {self.prog.split()[-1]} --help')" if " " in self.prog else message)
+
+
+def _integer(text: str, what: str) -> int:
+    """An integer written as digits, or as ``1e6`` where that is exactly an integer (``1.5e0`` is not)."""
+    t = text.strip().replace("_", "")
+    if t.lstrip("+-").isdigit() and t.isascii():
+        return int(t)
+    if t.isascii() and "e" in t.lower():
+        mantissa, _, exponent = t.lower().partition("e")
+        try:
+            value = Fraction(mantissa) * Fraction(10) ** int(exponent)
+        except (ValueError, ZeroDivisionError, OverflowError):
+            value = None
+        if value is not None and value.denominator == 1 and int(exponent) <= 30:
+            return int(value)
+    raise argparse.ArgumentTypeError(f"must be {what}, got {text!r}")
+
+
+def _count(low: int, high: int) -> Callable[[str], int]:
+    """An integer option in ``[low, high]`` (the message states the range)."""
+    top = f"2**{high.bit_length() - 1}" if high > 1 << 30 and high & (high - 1) == 0 else str(high)
+    what = f"a positive integer (at most {top})" if low == 1 else f"an integer in {low}..{top}"
+
+    def parse(text: str) -> int:
+        value = _integer(text, what)
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"must be {what}, got {text!r}")
+        return value
+
+    return parse
+
+
+_positive_int = _count(1, MAX_SAMPLES)
+
+
+def _seed(text: str) -> int:
+    value = _integer(text, "an integer in [0, 2**64)")
+    if not 0 <= value <= MAX_SEED:
+        raise argparse.ArgumentTypeError(f"must be an integer in [0, 2**64), got {text!r}")
+    return value
+
+
+def _frame(text: str) -> int:
+    return _integer(text, "a DH frame number")
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text) if text.strip().isascii() else math.nan
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``mjws`` argument parser."""
+    parser = _Parser(prog="mjws", description="DH tables to validated MuJoCo models and workspaces.")
+    parser.add_argument("--version", action="version", version=f"mjws {__version__}")
+    parser.add_argument("--debug", action="store_true", help="print the traceback of an internal error")
+    common = _Parser(add_help=False)
+    common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    def add(name: str, help_text: str) -> argparse.ArgumentParser:
+        return sub.add_parser(name, help=help_text, parents=[common])
+
+    p = add("list", "list the bundled robots")
+    p.set_defaults(func=commands.cmd_list)
+    p = add("show", "print a robot's DH table, limits, units and source")
+    p.add_argument("robot", metavar="ROBOT|SPEC")
+    p.set_defaults(func=commands.cmd_show)
+    p = add("build", "write the model folder (robot MJCF and URDF, scene, README)")
+    p.add_argument("robot", metavar="ROBOT|SPEC")
+    p.add_argument(
+        "-o", "--output", metavar="DIR", help="folder (default: models/<name> for a bundled robot, ./<name>)"
+    )
+    p.set_defaults(func=commands.cmd_build)
+    p = add("dh", "the exact DH table of a URDF or MJCF file's serial chain; -o writes it as a spec")
+    p.add_argument("file", metavar="FILE", help=".urdf or MJCF .xml (or a spec or bundled name: its own model)")
+    p.add_argument("--tip", metavar="NAME", help="body or site ending the chain (default: the single leaf)")
+    p.add_argument("--convention", choices=("standard", "modified"), default="standard", help="DH convention")
+    p.add_argument("-o", "--output", metavar="SPEC.toml", help="write the table as a spec file")
+    p.set_defaults(func=commands.cmd_dh)
+    p = add("check", "cross-check the MuJoCo model against the analytic FK (exit 1 on failure)")
+    p.add_argument("robot", metavar="ROBOT|SPEC")
+    p.add_argument(
+        "--samples", type=_count(1, MAX_CHECK_SAMPLES), default=10_000, help="static configurations (default 10000)"
+    )
+    p.add_argument("--seed", type=_seed, default=0)
+    p.add_argument("--targets", type=_count(0, MAX_TARGETS), default=8, help="targets of the stepped check (0: skip)")
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.set_defaults(func=commands.cmd_check)
+    p = add("workspace", "sample the reachable workspace: reach, volume, bounds")
+    p.add_argument("robot", metavar="ROBOT|SPEC")
+    p.add_argument("--samples", type=_positive_int, default=None, help="draw exactly N (default: until converged)")
+    p.add_argument("--seed", type=_seed, default=0)
+    p.add_argument("--voxel", type=_positive_float, default=0.02, metavar="M", help="voxel edge in metres (0.02)")
+    p.add_argument(
+        "--frame", type=_frame, default=None, metavar="K", help="DH frame K instead of the tool (5: the paper)"
+    )
+    p.add_argument("--tol", type=_positive_float, default=0.01, help="relative convergence tolerance (0.01)")
+    p.add_argument(
+        "--method", choices=("refine", "uniform", "kronecker"), default="refine", help="sampling method (refine)"
+    )
+    p.add_argument("--collisions", action="store_true", help="also the collision-free volume (MuJoCo contacts)")
+    p.add_argument("--json", action="store_true", help="print the metrics as JSON")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster: a scheduler address or local:N")
+    p.add_argument("-o", "--output", metavar="FILE.npz", help="save grid, subsample and metrics")
+    p.set_defaults(func=commands.cmd_workspace)
+    p = add("envelope", "the workspace's boundary as a closed mesh for CAD (.stl, .ply, .obj, .glb)")
+    p.add_argument("robot", metavar="ROBOT|SPEC")
+    p.add_argument("-o", "--output", required=True, metavar="FILE", help="mesh file: .stl, .ply, .obj or .glb")
+    p.add_argument("--units", choices=("m", "mm"), default="m", help="units of the file's vertices (m)")
+    p.add_argument("--samples", type=_positive_int, default=None, help="draw exactly N (default: until converged)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--voxel", type=_positive_float, default=0.02, metavar="M", help="voxel edge in metres (0.02)")
+    p.add_argument("--json", action="store_true", help="print the mesh's metrics as JSON")
+    p.set_defaults(func=commands.cmd_envelope)
+    p = add("study", "the whole study: models, cross-checks, workspaces, figures, report")
+    p.add_argument("robots", nargs="*", metavar="ROBOT|SPEC", help="default: every bundled robot")
+    p.add_argument("--samples", type=_positive_int, default=None, help="workspace samples (default: until converged)")
+    p.add_argument("--seed", type=_seed, default=0)
+    p.add_argument("--out", default="renders", metavar="DIR", help="output folder (renders/)")
+    p.set_defaults(func=commands.cmd_study)
+    p = add("dexterity", "the reachability map: orientations reached per cell, dexterous volume")
+    p.add_argument("robot", metavar="ROBOT|SPEC")
+    p.add_argument("--voxel", type=_positive_float, default=0.05, metavar="M", help="cell edge in metres (0.05)")
+    p.add_argument("--directions", type=_positive_int, default=200, metavar="K", help="approach-direction cells (200)")
+    p.add_argument("--rolls", type=_positive_int, default=12, metavar="R", help="roll bins (12)")
+    p.add_argument("--frame", type=_frame, default=None, metavar="K", help="map DH frame K instead of the tool")
+    p.add_argument("--samples", type=_positive_int, default=None, help="draw exactly N (default: until converged)")
+    p.add_argument("--seed", type=_seed, default=0)
+    p.add_argument("--json", action="store_true", help="print the metrics as JSON")
+    p.add_argument("-o", "--output", metavar="MAP.npz", help="save the map")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster: a scheduler address or local:N")
+    p.add_argument("--plots", metavar="DIR", help="write the cross-sections and a MuJoCo render of the map")
+    p.set_defaults(func=commands.cmd_dexterity)
+    p = add("reach", "can the tool reach these poses? (inverse kinematics; exit 1 if some cannot)")
+    p.add_argument("robot", metavar="ROBOT|SPEC")
+    p.add_argument("poses", metavar="POSES", help=".csv (header x,y,z,qw,qx,qy,qz; m, mounting frame) or .npy (N, 7)")
+    p.add_argument("--pos-tol", type=_positive_float, default=1.0, metavar="MM", help="position tolerance (1 mm)")
+    p.add_argument("--rot-tol", type=_positive_float, default=1.0, metavar="DEG", help="rotation tolerance (1 deg)")
+    p.add_argument(
+        "--map", metavar="MAP.npz", help="a dexterity map of this robot (mjws dexterity -o): its index per pose"
+    )
+    p.add_argument("--json", action="store_true", help="print the results as JSON")
+    p.set_defaults(func=commands.cmd_reach)
+    return parser
+
+
+def _one_line(text: str) -> str:
+    """``text`` on one line: a newline (say, in a path) is shown as ``\\n``, not a cut."""
+    return text.strip().replace("\r", "\\r").replace("\n", "\\n")
+
+
+def _first_line(exc: BaseException) -> str:
+    """The message of an error mjws raised on purpose, whole on one line; of any other, its first line."""
+    text = str(exc).strip()
+    if isinstance(exc, (MjwsError, OSError)):
+        return _one_line(text) or type(exc).__name__
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Runs the CLI; returns the exit status (0 ok, 1 check failed, 2 bad input, 3 a bug, 130 interrupted).
+
+    Errors mjws raises on purpose (:class:`~mjws.errors.MjwsError`) and the file system's
+    (:class:`OSError`: a missing folder, no permission, a full disk) are the input's or the
+    machine's: one line, exit 2. Anything else is a bug in mjws: one line saying so, exit 3,
+    and the traceback with ``--debug`` or ``MJWS_DEBUG=1``.
+    """
+    with warnings.catch_warnings():
+        default_show = warnings.showwarning
+
+        def show(message: Warning | str, category: type[Warning], *args: Any, **kwargs: Any) -> None:
+            if issubclass(category, MjwsWarning):
+                print(f"mjws: warning: {_one_line(str(message))}", file=sys.stderr)
+            else:
+                default_show(message, category, *args, **kwargs)
+
+        warnings.showwarning = show
+        return _main(argv)
+
+
+def _main(argv: Sequence[str] | None) -> int:
+    parser = build_parser()
+    debug = os.environ.get("MJWS_DEBUG", "") not in ("", "0")
+    try:
+        args = parser.parse_args(argv)
+        debug = debug or bool(getattr(args, "debug", False))
+        if not getattr(args, "func", None):
+            parser.print_help(sys.stderr)
+            return 2
+        return int(args.func(args))
+    except BrokenPipeError:  # `mjws show wam7 | head`
+        sys.stderr.close()
+        return 0
+    except UsageError as exc:
+        print(f"mjws: error: {_one_line(str(exc))}", file=sys.stderr)
+        return 2
+    except (MjwsError, OSError) as exc:
+        print(f"mjws: error: {_first_line(exc)}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("mjws: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:
+        if debug:
+            traceback.print_exc(file=sys.stderr)
+        hint = "" if debug else "; run with --debug (or MJWS_DEBUG=1) for the traceback"
+        print(
+            f"mjws: error: internal error, a bug in mjws ({type(exc).__name__}: {_first_line(exc)}){hint}",
+            file=sys.stderr,
+        )
+        return EXIT_BUG
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,344 @@
+"""A serial chain in a URDF or MJCF file → an exact DH :class:`~mjws.kinematics.robot.Robot`.
+
+MuJoCo compiles the file (both formats; for URDF with ``fusestatic`` off so that no link is
+fused away). The chain runs from the world to the tip: the single leaf below the last jointed
+body (where that body's rigid subtree branches, the body itself), or ``tip=`` a body or site.
+At q = 0 each hinge or slide joint is a line in the world (MuJoCo's ``xanchor``, ``xaxis``);
+the DH frames are built on the common normals of consecutive lines (:mod:`mjws.kinematics.dh_geometry`),
+and each row is read off the relative pose of two frames. ``base`` maps the world (the
+mounting frame) to DH frame 0, ``tool`` the last DH frame to the tip's frame. Hinge ranges are
+the limits (an unlimited hinge is continuous), masses and inertias are MuJoCo's compiled ones
+(the rigid bodies each joint moves, combined, in DH frame i).
+
+Mesh files MuJoCo cannot open (a ROS ``package://`` path) are dropped with their geoms and the
+file compiled again: kinematics and explicit inertials do not need them (a mass MuJoCo would have
+computed from a mesh is then missing).
+
+The result is verified before it is returned: its :meth:`~mjws.kinematics.robot.Robot.fk_reference` against
+MuJoCo's own kinematics of the file at 256 seeded configurations inside the limits; a
+disagreement above 1e-9 m or 1e-9 rad raises :class:`~mjws.errors.SpecError`. Nothing in the file
+is executed: MuJoCo parses it as data.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import re
+from pathlib import Path
+from typing import Literal
+
+import mujoco
+import numpy as np
+
+from mjws._types import ArrayF
+from mjws.errors import SpecError
+from mjws.kinematics.dh_geometry import Line, dh_frames, rows_from_frames
+from mjws.kinematics.robot import Joint, LinkDynamics, Robot
+from mjws.kinematics.transforms import rotation_angle_between
+
+__all__ = ["TOL", "robot_from_file", "robot_from_mjcf_text"]
+
+TOL = 1e-9  # [m] and [rad]: the extraction's own check against MuJoCo
+_OBJ = mujoco.mjtObj
+
+
+def robot_from_file(
+    path: str | Path, *, tip: str | None = None, convention: Literal["standard", "modified"] = "standard"
+) -> Robot:
+    """The serial chain of a ``.urdf`` or MJCF ``.xml`` file as a DH robot.
+
+    Args:
+        path: The file.
+        tip: A body or site name ending the chain (default: the single leaf; see the module doc).
+        convention: ``"standard"`` or ``"modified"`` DH for the result.
+
+    Raises:
+        SpecError: No such file, MuJoCo cannot read it, a branched tree without ``tip``, a closed
+            loop, a ball or free joint on the chain, a slide without a range — naming the body or joint.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise SpecError("no such file", path=p)
+    try:
+        spec = mujoco.MjSpec.from_file(str(p))
+    except ValueError as exc:
+        raise SpecError(f"MuJoCo cannot read it: {_one_line(exc)}", path=p) from None
+    return _extract(spec, p, tip, convention, fallback_name=p.stem)
+
+
+def robot_from_mjcf_text(
+    xml: str,
+    *,
+    tip: str | None = None,
+    convention: Literal["standard", "modified"] = "standard",
+    label: str = "<string>",
+) -> Robot:
+    """:func:`robot_from_file` for MJCF text (``label`` names it in errors)."""
+    try:
+        spec = mujoco.MjSpec.from_string(xml)
+    except ValueError as exc:
+        raise SpecError(f"MuJoCo cannot read it: {_one_line(exc)}", path=label) from None
+    return _extract(spec, label, tip, convention, fallback_name="robot")
+
+
+def _one_line(exc: BaseException) -> str:
+    lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+    return "; ".join(lines).removeprefix("Error: ")
+
+
+def _compile(spec: mujoco.MjSpec, where: str | Path) -> mujoco.MjModel:
+    spec.compiler.fusestatic = False  # URDF's default fuses fixed links, which may be the tip
+    try:
+        return spec.compile()
+    except ValueError as exc:
+        first = exc
+    if spec.meshes:  # mesh files that cannot be read (a ROS package:// path): the kinematics do not need them
+        for g in list(spec.geoms):
+            if g.type == mujoco.mjtGeom.mjGEOM_MESH:
+                spec.delete(g)
+        for m in list(spec.meshes):
+            spec.delete(m)
+        try:
+            return spec.compile()
+        except ValueError:
+            pass
+    raise SpecError(f"MuJoCo cannot compile it: {_one_line(first)}", path=where) from None
+
+
+def _name(model: mujoco.MjModel, obj: mujoco.mjtObj, i: int, kind: str) -> str:
+    return mujoco.mj_id2name(model, obj, i) or f"{kind} #{i}"
+
+
+def _chain(model: mujoco.MjModel, tip: str | None, where: str | Path) -> tuple[list[int], int, bool]:
+    """Bodies from the world's child to the tip body, the tip's id, and whether the tip is a site."""
+    parent = model.body_parentid
+    children: dict[int, list[int]] = {b: [] for b in range(model.nbody)}
+    for b in range(1, model.nbody):
+        children[int(parent[b])].append(b)
+
+    def path_to(b: int) -> list[int]:
+        out = []
+        while b != 0:
+            out.append(b)
+            b = int(parent[b])
+        return out[::-1]
+
+    if tip is not None:
+        site = mujoco.mj_name2id(model, _OBJ.mjOBJ_SITE, tip)
+        body = mujoco.mj_name2id(model, _OBJ.mjOBJ_BODY, tip)
+        if body >= 0:
+            return path_to(body), body, False
+        if site >= 0:
+            return path_to(int(model.site_bodyid[site])), site, True
+        bodies = [_name(model, _OBJ.mjOBJ_BODY, b, "body") for b in range(1, model.nbody)]
+        raise SpecError(
+            f"no body or site named {tip!r}; bodies: {', '.join(bodies[:12])}{' …' if len(bodies) > 12 else ''}",
+            path=where,
+            key="tip",
+        )
+    jointed = [b for b in range(1, model.nbody) if model.body_jntnum[b] > 0]
+    if not jointed:
+        raise SpecError("has no joints: nothing moves", path=where)
+    deepest = max(jointed, key=lambda b: len(path_to(b)))
+    on_path = set(path_to(deepest))
+    for b in jointed:
+        if b not in on_path:
+            j = int(model.body_jntadr[b])
+            raise SpecError(
+                f"branched tree: joint {_name(model, _OBJ.mjOBJ_JOINT, j, 'joint')!r} (body "
+                f"{_name(model, _OBJ.mjOBJ_BODY, b, 'body')!r}) is not on the chain to body "
+                f"{_name(model, _OBJ.mjOBJ_BODY, deepest, 'body')!r}; choose the chain with tip=NAME (--tip)",
+                path=where,
+            )
+    end = deepest
+    while len(children[end]) == 1:  # a rigid flange chain below the last joint: its leaf
+        end = children[end][0]
+    return path_to(end), end, False
+
+
+def _extract(spec: mujoco.MjSpec, where: str | Path, tip: str | None, convention: str, *, fallback_name: str) -> Robot:
+    if convention not in ("standard", "modified"):
+        raise SpecError(f"must be 'standard' or 'modified', got {convention!r}", path=where, key="convention")
+    model = _compile(spec, where)
+    if model.neq:  # a connect or weld closes a loop (URDF cannot even state one: MuJoCo refuses it above)
+        kind = mujoco.mjtEq(int(model.eq_type[0])).name.removeprefix("mjEQ_").lower()
+        objtype = mujoco.mjtObj(int(model.eq_objtype[0]))
+        ends = [mujoco.mj_id2name(model, objtype, int(i)) or "world" for i in (model.eq_obj1id[0], model.eq_obj2id[0])]
+        raise SpecError(
+            f"closed loop: {kind} constraint {_name(model, _OBJ.mjOBJ_EQUALITY, 0, 'equality')!r} between "
+            f"{ends[0]!r} and {ends[1]!r}; mjws reads serial chains only",
+            path=where,
+        )
+    bodies, tip_id, tip_is_site = _chain(model, tip, where)
+    joints = [j for b in bodies for j in range(model.body_jntadr[b], model.body_jntadr[b] + model.body_jntnum[b])]
+    if not joints:
+        raise SpecError(f"no joint between the world and the tip {tip!r}", path=where, key="tip")
+    for j in joints:
+        t = int(model.jnt_type[j])
+        if t not in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
+            kind = "free" if t == int(mujoco.mjtJoint.mjJNT_FREE) else "ball"
+            raise SpecError(
+                f"joint {_name(model, _OBJ.mjOBJ_JOINT, j, 'joint')!r} (body "
+                f"{_name(model, _OBJ.mjOBJ_BODY, int(model.jnt_bodyid[j]), 'body')!r}) is a {kind} joint; "
+                "a DH chain has hinge and slide joints only",
+                path=where,
+            )
+    data = mujoco.MjData(model)
+    data.qpos[:] = 0.0  # the DH zero is q = 0 (not qpos0: MuJoCo turns a joint by q - ref)
+    mujoco.mj_kinematics(model, data)
+    lines = [
+        Line(
+            point=data.xanchor[j].copy(),
+            axis=data.xaxis[j] / np.linalg.norm(data.xaxis[j]),
+            kind="revolute" if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE else "prismatic",
+            name=_name(model, _OBJ.mjOBJ_JOINT, j, "joint"),
+        )
+        for j in joints
+    ]
+    T_tip = _tip_pose(data, tip_id, tip_is_site)
+    frames = dh_frames(lines, T_tip, convention)  # type: ignore[arg-type]
+    geometry = rows_from_frames(frames, convention)  # type: ignore[arg-type]
+    rows = []
+    for j, line, (a, alpha, d, theta) in zip(joints, lines, geometry, strict=True):
+        lim = _limits(model, j, line, where)
+        home = min(max(_home(model, j), lim[0]), lim[1])
+        continuous = not model.jnt_limited[j] and line.kind == "revolute"
+        if continuous:
+            home = min(max(home, -math.pi), math.pi)
+        rows.append(
+            Joint(
+                type=line.kind,  # type: ignore[arg-type]
+                a=a,
+                alpha=alpha,
+                d=d if line.kind == "revolute" else 0.0,
+                theta=theta if line.kind == "prismatic" else 0.0,
+                offset=theta if line.kind == "revolute" else d,
+                limits=lim,
+                home=home,
+                continuous=bool(continuous),
+            )
+        )
+    dynamics = _dynamics(model, data, bodies, joints, frames)
+    name = re.sub(r"[^A-Za-z0-9_-]", "_", spec.modelname or "") or re.sub(r"[^A-Za-z0-9_-]", "_", fallback_name)
+    tip_name = _name(model, _OBJ.mjOBJ_SITE if tip_is_site else _OBJ.mjOBJ_BODY, tip_id, "body")
+    robot = Robot(
+        name=name or "robot",
+        convention=convention,  # type: ignore[arg-type]
+        joints=tuple(rows),
+        base=frames[0],
+        tool=np.linalg.inv(frames[-1]) @ T_tip,
+        source=f"extracted by mjws from {Path(str(where)).name} (chain to {tip_name!r}, {convention} DH)",
+        path=str(where),
+        dynamics=dynamics,
+    )
+    _verify(robot, model, joints, tip_id, tip_is_site, lines, where)
+    return robot
+
+
+def _tip_pose(data: mujoco.MjData, tip_id: int, is_site: bool) -> ArrayF:
+    T = np.eye(4)
+    if is_site:
+        T[:3, :3], T[:3, 3] = data.site_xmat[tip_id].reshape(3, 3), data.site_xpos[tip_id]
+    else:
+        T[:3, :3], T[:3, 3] = data.xmat[tip_id].reshape(3, 3), data.xpos[tip_id]
+    return T
+
+
+def _limits(model: mujoco.MjModel, j: int, line: Line, where: str | Path) -> tuple[float, float]:
+    if model.jnt_limited[j]:
+        lo, hi = (float(v) for v in model.jnt_range[j])
+        if not lo < hi:
+            raise SpecError(f"joint {line.name!r}: range must be min < max, got [{lo}, {hi}]", path=where)
+        return lo, hi
+    if line.kind == "prismatic":
+        raise SpecError(f"joint {line.name!r}: a slide joint without a range; give it limits", path=where)
+    return -math.pi, math.pi
+
+
+def _home(model: mujoco.MjModel, j: int) -> float:
+    key = mujoco.mj_name2id(model, _OBJ.mjOBJ_KEY, "home")
+    return float(model.key_qpos[key, model.jnt_qposadr[j]]) if key >= 0 else 0.0
+
+
+def _dynamics(
+    model: mujoco.MjModel, data: mujoco.MjData, bodies: list[int], joints: list[int], frames: list[ArrayF]
+) -> tuple[LinkDynamics, ...]:
+    """Each row's link: the bodies its joint moves rigidly (the body, and joint-free bodies hanging on it),
+    combined; its mass [kg], centre of mass in DH frame i and inertia about it in frame i's axes."""
+    last_joint_of = {int(model.jnt_bodyid[j]): k for k, j in enumerate(joints)}  # a body's last joint owns it
+    groups: list[list[int]] = [[] for _ in joints]
+    owner = -1
+    children: dict[int, list[int]] = {}
+    for b in range(1, model.nbody):
+        children.setdefault(int(model.body_parentid[b]), []).append(b)
+    on_chain = set(bodies)
+    for b in bodies:
+        owner = last_joint_of.get(b, owner)
+        if owner < 0:
+            continue
+        stack = [b]
+        while stack:  # the body and its off-chain, joint-free subtree
+            c = stack.pop()
+            groups[owner].append(c)
+            stack += [x for x in children.get(c, []) if x not in on_chain and model.body_jntnum[x] == 0]
+    out = []
+    for k, group in enumerate(groups):
+        mass = float(sum(model.body_mass[b] for b in group))
+        if mass <= 0.0:
+            out.append(LinkDynamics())
+            continue
+        com = sum(model.body_mass[b] * data.xipos[b] for b in group) / mass
+        inertia = np.zeros((3, 3))
+        for b in group:
+            R = data.ximat[b].reshape(3, 3)
+            r = data.xipos[b] - com
+            parallel_axis = model.body_mass[b] * (r @ r * np.eye(3) - np.outer(r, r))
+            inertia += R @ np.diag(model.body_inertia[b]) @ R.T + parallel_axis
+        F = frames[k + 1]  # DH frame i rides on link i in both conventions
+        c = F[:3, :3].T @ (com - F[:3, 3])
+        inertia_local = F[:3, :3].T @ inertia @ F[:3, :3]
+        full = inertia_local[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]
+        try:
+            out.append(LinkDynamics(mass=mass, com=tuple(c), inertia=tuple(float(v) for v in full)))  # type: ignore[arg-type]
+        except SpecError:  # a degenerate compiled inertia: keep the mass and centre of mass
+            out.append(LinkDynamics(mass=mass, com=tuple(float(v) for v in c)))  # type: ignore[arg-type]
+    return tuple(out)
+
+
+def _verify(
+    robot: Robot,
+    model: mujoco.MjModel,
+    joints: list[int],
+    tip_id: int,
+    is_site: bool,
+    lines: list[Line],
+    where: str | Path,
+) -> None:
+    """The extracted chain against MuJoCo's kinematics of the file at 256 seeded configurations."""
+    lo, hi = robot.limits.T
+    q = np.random.default_rng(0).uniform(lo, hi, (256, robot.dof))
+    q[0] = 0.0 if np.all((lo <= 0) & (hi >= 0)) else q[0]
+    T = robot.fk_reference(q)
+    data = mujoco.MjData(model)
+    adr = model.jnt_qposadr[joints]
+    worst_pos = worst_rot = 0.0
+    for k in range(len(q)):
+        data.qpos[:] = 0.0
+        data.qpos[adr] = q[k]
+        mujoco.mj_kinematics(model, data)
+        M = _tip_pose(data, tip_id, is_site)
+        worst_pos = max(worst_pos, float(np.abs(M[:3, 3] - T[k, :3, 3]).max()))
+        worst_rot = max(worst_rot, float(rotation_angle_between(M, T[k])))
+    if worst_pos > TOL or worst_rot > TOL:
+        near = [
+            f"{a.name!r}/{b.name!r}"
+            for a, b in itertools.pairwise(lines)
+            if 0.0 < np.linalg.norm(np.cross(a.axis, b.axis)) < 1e-6
+        ]
+        hint = f"; nearly parallel axes ({', '.join(near)}) make the common normal ill-conditioned" if near else ""
+        raise SpecError(
+            f"the extracted DH chain disagrees with MuJoCo's kinematics of the file by {worst_pos:.3g} m / "
+            f"{worst_rot:.3g} rad (tolerance {TOL:g}){hint}",
+            path=where,
+        )

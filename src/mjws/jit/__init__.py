@@ -1,0 +1,17 @@
+"""The compute engine: kernels generated for one DH table, compiled by numba, cached, run on threads or Dask.
+
+Below the kinematics (``Robot.fk`` runs a generated kernel) and above :mod:`mjws.core`; the concept packages
+generate their own fused kernels (:mod:`mjws.workspace.kernel`, :mod:`mjws.dexterity.kernel`) from the pieces
+here. Which module for what:
+
+* :mod:`~mjws.jit.codegen` — the chain multiplied out symbolically, constants folded (source lines);
+* :mod:`~mjws.jit.kernels` — the ``fk``, Jacobian and cross-check kernels' sources and their callers;
+* :mod:`~mjws.jit.runtime` — the disk cache, loading a kernel module, threads, chunked runs;
+* :mod:`~mjws.jit.streams` — the sampling definition: which joint values sample ``i`` of seed ``s`` has;
+* :mod:`~mjws.jit.vecmath` — branch-free ``atan2`` and batched eigen-ratios as generated lines;
+* :mod:`~mjws.jit.cluster` — the samplers' chunks on a Dask cluster (``mjws[dask]``).
+"""
+
+from mjws.jit.runtime import cache_dir, num_threads
+
+__all__ = ["cache_dir", "num_threads"]

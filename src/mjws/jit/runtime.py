@@ -1,0 +1,253 @@
+"""Compiling, caching and running the generated kernels: the disk cache, module loading, threads.
+
+Each generated kernel is a Python module whose source :mod:`mjws.jit.kernels` writes for one DH
+table. It is saved under the cache folder, named by the hash of its source, and compiled by
+numba with ``cache=True``, so a later process loads the machine code instead of compiling
+again. Kernels release the GIL; :func:`run_chunks` spreads one call over a thread pool.
+
+Cache folder: ``$MJWS_CACHE_DIR``, else ``$XDG_CACHE_HOME/mjws``, else ``~/.cache/mjws``; when
+that is not writable, a per-user folder under the system's temporary folder.
+Threads: ``$MJWS_NUM_THREADS``, else ``$NUMBA_NUM_THREADS``, else the CPUs this process may use.
+Vector width: ``MJWS_VECTOR_BITS=512`` lets LLVM use 512-bit vectors on a CPU with AVX-512 (numba's
+own default prefers 256 bits there); see :func:`configure_vectors`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import importlib.util
+import itertools
+import os
+import pickle
+import shutil
+import sys
+import tempfile
+import threading
+import warnings
+import weakref
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+from types import ModuleType
+from typing import TYPE_CHECKING
+
+from mjws.core.limits import MAX_THREADS
+from mjws.errors import ArgumentError, MjwsWarning
+
+if TYPE_CHECKING:
+    from mjws.kinematics.robot import Robot
+
+__all__ = ["BLOCK", "cache_dir", "configure_vectors", "kernel_module", "num_threads", "robot_kernel", "run_chunks"]
+
+BLOCK = 256  # poses per block of the structure-of-arrays loops; chunk starts are multiples of it
+_lock = threading.Lock()
+_loaded: dict[str, ModuleType] = {}
+_pool: ThreadPoolExecutor | None = None
+
+
+_vectors_done = False
+
+
+def configure_vectors() -> None:
+    """Applies ``MJWS_VECTOR_BITS`` (``256``, the default, or ``512``) before numba is first imported.
+
+    ``512`` sets ``NUMBA_CPU_FEATURES`` to the host's features with LLVM's ``prefer-256-bit`` tuning turned
+    off, the switch numba's own tests use; a process-wide numba setting, hence opt-in. Results do not
+    change (the same operations, only more lanes per instruction; ``tests/test_workspace.py`` compares);
+    speed does (``benchmarks/workspace.py``). Ignored with a warning when numba was imported already or the
+    CPU has no AVX-512; a ``NUMBA_CPU_FEATURES`` of the user's own is left as it is."""
+    global _vectors_done
+    if _vectors_done:
+        return
+    _vectors_done = True
+    value = os.environ.get("MJWS_VECTOR_BITS", "").strip()
+    if value in ("", "256"):
+        return
+    if value != "512":
+        raise ArgumentError(f"MJWS_VECTOR_BITS must be 256 or 512, got {value!r}")
+    if os.environ.get("NUMBA_CPU_FEATURES"):
+        return
+    if "numba" in sys.modules:
+        _warn("MJWS_VECTOR_BITS=512 has no effect: numba was imported before mjws compiled its first kernel")
+        return
+    import llvmlite.binding as llvm
+
+    features = llvm.get_host_cpu_features()
+    if not features.get("avx512f", False):
+        _warn("MJWS_VECTOR_BITS=512 has no effect: this CPU has no AVX-512")
+        return
+    os.environ["NUMBA_CPU_FEATURES"] = features.flatten() + ",-prefer-256-bit"
+
+
+def cache_dir() -> Path:
+    """Where generated kernel modules and numba's cache files live (see the module doc)."""
+    env = os.environ.get("MJWS_CACHE_DIR")
+    if env:
+        return Path(env)
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    return (Path(xdg) if xdg else Path.home() / ".cache") / "mjws"
+
+
+def num_threads() -> int:
+    """Worker threads for compiled kernels: ``$MJWS_NUM_THREADS``, else ``$NUMBA_NUM_THREADS``, else the CPUs."""
+    for var in ("MJWS_NUM_THREADS", "NUMBA_NUM_THREADS"):
+        value = os.environ.get(var)
+        if value:
+            n = int(value) if value.strip().isdigit() else 0
+            if not 1 <= n <= MAX_THREADS:
+                raise ArgumentError(f"{var} must be an integer in 1..{MAX_THREADS}, got {value!r}")
+            return n
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    return min(max(1, cpus), MAX_THREADS)
+
+
+def run_chunks(fn: Callable[[int, int], object], n: int, *, align: int = BLOCK, min_chunk: int = 4096) -> list[object]:
+    """Runs ``fn(start, stop)`` over ``0:n`` split into contiguous chunks, one per thread.
+
+    ``fn`` must release the GIL (a ``nogil`` numba kernel). Chunk starts are
+    multiples of ``align``. Returns the results in chunk order, so a reduction over
+    them does not depend on the thread count when the chunks do not.
+    """
+    global _pool
+    threads = num_threads()
+    nchunk = max(1, min(threads, n // min_chunk))
+    bounds = [min(n, (n * c // nchunk + align - 1) // align * align) for c in range(nchunk)] + [n]
+    spans = [(a, b) for a, b in itertools.pairwise(bounds) if b > a]
+    if len(spans) <= 1:
+        return [fn(a, b) for a, b in spans]
+    with _lock:
+        if _pool is None or _pool._max_workers < threads:
+            _pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="mjws")
+        pool = _pool
+    try:
+        return list(pool.map(lambda ab: fn(*ab), spans))
+    except RuntimeError as exc:
+        if "thread" not in str(exc):
+            raise
+        raise ArgumentError(f"cannot start {threads} threads ({exc}): set MJWS_NUM_THREADS lower") from None
+
+
+_warned_fallback = False
+
+
+def _warn(message: str) -> None:
+    warnings.warn(message, MjwsWarning, stacklevel=3)
+
+
+def _writable_cache() -> Path:
+    global _warned_fallback
+    folder = cache_dir()
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / ".writable").touch()
+    except OSError as exc:  # a read-only home: compile into a per-user temporary folder instead
+        fallback = Path(tempfile.gettempdir()) / f"mjws-cache-{os.getuid() if hasattr(os, 'getuid') else 'user'}"
+        fallback.mkdir(parents=True, exist_ok=True)
+        if not _warned_fallback:
+            _warned_fallback = True
+            _warn(f"kernel cache {folder} is not writable ({exc.strerror}); caching kernels in {fallback}")
+        folder = fallback
+    return folder
+
+
+def _remove(path: Path) -> None:
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    else:
+        with contextlib.suppress(FileNotFoundError):
+            path.unlink()
+
+
+def _check_numba_cache(folder: Path, name: str) -> None:
+    """Removes this module's numba cache files if any of them is damaged (numba would fail on every run
+    with a pickle traceback): an index must unpickle to ``(stamp, overloads)``, a data file at all."""
+    entries = sorted((folder / "__pycache__").glob(f"{name}.*.nb[ic]"))
+    for entry in entries:
+        try:
+            if not entry.is_file():
+                raise ValueError("not a file")
+            with entry.open("rb") as fh:
+                if entry.suffix == ".nbi":
+                    pickle.load(fh)  # numba's version stamp
+                    _stamp, overloads = pickle.loads(fh.read())
+                    if not isinstance(overloads, dict):
+                        raise ValueError("no overload table")
+                else:
+                    pickle.loads(fh.read())
+        except Exception as exc:  # any damage at all: the entry is rebuilt, never trusted
+            for other in entries:
+                _remove(other)
+            _warn(f"kernel cache entry {entry} was damaged ({type(exc).__name__}); removed it, recompiling")
+            return
+
+
+def _write_source(folder: Path, path: Path, source: str) -> None:
+    """Writes the module whole (numba keys its cache on the file's path and mtime); repairs what is there."""
+    data = source.encode()
+    if path.is_file() and not path.is_symlink():
+        with contextlib.suppress(OSError):
+            if path.read_bytes() == data:
+                return
+            _warn(f"kernel cache file {path} did not hold its kernel; rewriting it")
+    elif path.exists() or path.is_symlink():
+        _warn(f"kernel cache path {path} is not a file; replacing it")
+        _remove(path)
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.stem}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+
+
+def kernel_module(source: str) -> ModuleType:
+    """Imports (writing it first if needed) the generated module with this exact source.
+
+    A damaged cache entry (the module file, numba's index or data) is removed and rebuilt, with one
+    :class:`~mjws.errors.MjwsWarning`.
+    """
+    digest = hashlib.sha256(source.encode()).hexdigest()[:20]
+    name = f"mjws_kernel_{digest}"
+    with _lock:
+        mod = _loaded.get(name)
+        if mod is not None:
+            return mod
+        folder = _writable_cache()
+        path = folder / f"{name}.py"
+        _write_source(folder, path, source)
+        configure_vectors()
+        spec = importlib.util.spec_from_file_location(name, path)
+        if spec is None or spec.loader is None:  # pragma: no cover - importlib contract
+            raise ImportError(f"cannot load generated kernel {path}")
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[name] = mod
+        spec.loader.exec_module(mod)
+        _check_numba_cache(folder, name)  # after the import: the data files refer to the module by name
+        _loaded[name] = mod
+        return mod
+
+
+_by_robot: weakref.WeakKeyDictionary[Robot, dict[tuple[str, int | None], Callable[..., None]]] = (
+    weakref.WeakKeyDictionary()
+)
+
+
+def robot_kernel(
+    robot: Robot,
+    kind: str,
+    frame: int | None,
+    make_source: Callable[[Robot, int | None], str],
+    attr: str | None = None,
+) -> Callable[..., None]:
+    """The compiled function ``attr`` (default ``kind``) of ``make_source(robot, frame)``, memoised per robot."""
+    with _lock:
+        table = _by_robot.setdefault(robot, {})
+        fn = table.get((kind, frame))
+    if fn is None:
+        fn = getattr(kernel_module(make_source(robot, frame)), attr or kind)
+        with _lock:
+            table[(kind, frame)] = fn
+    return fn

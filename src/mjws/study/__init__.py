@@ -1,0 +1,13 @@
+"""The one-command study: every bundled (or given) arm modelled, checked, sampled, drawn and reported.
+
+The top of the library: it calls every package below and writes ``DIR/<robot>/`` and ``DIR/report.md``.
+Which module for what:
+
+* :mod:`~mjws.study.runner` — :func:`run_study`, per robot and for the folder as a whole;
+* :mod:`~mjws.study.report` — the Markdown report;
+* :mod:`~mjws.study.claims` — published figures and the paper's errata, data only.
+"""
+
+from mjws.study.runner import RobotResult, StudyResult, run_study
+
+__all__ = ["RobotResult", "StudyResult", "run_study"]

@@ -1,0 +1,240 @@
+"""The one-command study: model, cross-check, workspace, figures, renders, report.
+
+For each robot, ``DIR/<robot>/`` receives ``{iso,top,side_xz,side_yz}.png`` (matplotlib),
+``section_xz.png``, ``render_{iso,top,side_xz,side_yz}.png`` (MuJoCo, offscreen; the arm inside the
+translucent envelope), ``animation.mp4`` (or ``.gif`` without an MP4 encoder), ``envelope.stl`` (metres,
+mounting frame), the data-sheet drawings ``envelope_{side,top}.{png,svg,pdf}``, the dexterity map's
+``dexterity_{index,manipulability,condition}.png`` and ``render_dexterity.png``, ``metrics.json`` (with
+the envelope, the drawing's dimensions and the map's metrics) and ``crosscheck.json``; ``DIR/report.md``
+gathers it all with the DH tables, the vendors' claims beside the computed values and the paper's
+errata. Every file is written atomically. Without OpenGL the renders are skipped with a
+one-line reason and everything else is written.
+"""
+
+from __future__ import annotations
+
+import shutil
+import sys
+import tempfile
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from mjws.core.io import atomic_write_text, json_text, replace_dir
+from mjws.core.limits import check_seed
+from mjws.dexterity.map import DexterityMap
+from mjws.dexterity.sampling import dexterity_map
+from mjws.errors import ArgumentError, RenderError
+from mjws.formats.crosscheck import CrosscheckReport, crosscheck
+from mjws.formats.load import load_robot
+from mjws.formats.mjcf import compile_model
+from mjws.kinematics.robot import Robot
+from mjws.pictures.datasheet import dimensions, draw_datasheet
+from mjws.pictures.dexterity_plots import plot_dexterity
+from mjws.pictures.dexterity_render import render_dexterity
+from mjws.pictures.plots import plot_frame_comparison, plot_section, plot_views
+from mjws.pictures.render import animation_name, render_animation, render_views
+from mjws.spec.catalog import list_robots
+from mjws.study.claims import CLAIMS, PAPER_FRAME
+from mjws.study.report import format_report
+from mjws.workspace.envelope import Envelope
+from mjws.workspace.result import Workspace
+from mjws.workspace.sampling import sample_workspace
+
+__all__ = ["RobotResult", "StudyResult", "run_study"]
+
+
+@dataclass
+class RobotResult:
+    robot: Robot
+    workspace: Workspace
+    check: CrosscheckReport
+    paper_workspace: Workspace | None = None
+    dexterity: DexterityMap | None = None
+    envelope: Envelope | None = None
+    files: list[Path] = field(default_factory=list)
+    render_problem: str | None = None
+    seconds: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass
+class StudyResult:
+    out_dir: Path
+    robots: list[RobotResult]
+    report: Path
+
+    @property
+    def passed(self) -> bool:
+        return all(r.check.passed for r in self.robots)
+
+
+def _stage_bar(total: int, desc: str) -> Any:
+    return tqdm(total=total, desc=desc, file=sys.stderr, leave=False, disable=not sys.stderr.isatty())
+
+
+def run_study(
+    robots: Sequence[str | Path] | None = None,
+    *,
+    samples: int | None = None,
+    seed: int = 0,
+    out_dir: str | Path = "renders",
+    check_samples: int = 10_000,
+    render_size: int = 1200,
+    animation: bool = True,
+    dots: bool = False,
+    dexterity: bool = True,
+    dexterity_samples: int | None = None,
+    warn: Callable[[str], None] | None = None,
+) -> StudyResult:
+    """Runs the study for ``robots`` (default: every bundled robot) into ``out_dir``.
+
+    Args:
+        robots: Bundled names or spec paths.
+        samples: Workspace samples per robot; ``None``: until converged.
+        seed: Seed of the cross-check and the workspace.
+        out_dir: Output folder (created).
+        check_samples: Static cross-check configurations per robot.
+        render_size: Edge of the MuJoCo renders [px].
+        animation: Also write the animation (``animation.mp4`` with imageio-ffmpeg, else ``.gif``).
+        dots: Renders with the workspace subsample as dots instead of the envelope surface.
+        dexterity: Also build the dexterity map (default settings) and draw it.
+        dexterity_samples: Its samples; ``None``: until converged.
+        warn: Receives one-line warnings (default: print to stderr).
+    """
+    warn = warn or (lambda msg: print(f"mjws: warning: {msg}", file=sys.stderr))
+    seed = check_seed(seed)
+    out = Path(out_dir)
+    loaded = [load_robot(r) for r in (robots or list_robots())]
+    for robot in loaded:  # every spec loaded, built and compiled before any work
+        compile_model(robot)
+    names = [r.name for r in loaded]
+    if len(set(names)) < len(names):
+        raise ArgumentError(f"two robots named {sorted(n for n in names if names.count(n) > 1)[0]!r} in one study")
+    out.mkdir(parents=True, exist_ok=True)
+    results = []
+    render_problem: str | None = None
+    for robot in loaded:
+        final = out / robot.name
+        # Written into a temporary sibling, swapped in whole: a killed or concurrent run leaves the
+        # old complete folder or the new one, never a mix.
+        folder = Path(tempfile.mkdtemp(dir=out, prefix=f".{robot.name}.new-"))
+        try:
+            result = _run_robot(robot, folder, samples, seed, check_samples, render_size, animation, dots,
+                                dexterity, dexterity_samples, render_problem, warn)  # fmt: skip
+            replace_dir(folder, final)
+        finally:
+            shutil.rmtree(folder, ignore_errors=True)
+        render_problem = result.render_problem
+        result.files = [final / p.name for p in result.files]
+        results.append(result)
+    report_text = format_report(results, samples=samples, seed=seed) + _others(out, names)
+    report = atomic_write_text(out / "report.md", report_text)
+    return StudyResult(out, results, report)
+
+
+def _others(out: Path, names: list[str]) -> str:
+    """A line naming the robot folders beside this report that an earlier run left (not in this report)."""
+    others = sorted(
+        p.name for p in out.iterdir() if p.is_dir() and (p / "metrics.json").is_file() and p.name not in names
+    )
+    if not others:
+        return ""
+    return f"\nAlso in this folder, from earlier runs and not part of this report: {', '.join(others)}.\n"
+
+
+def _run_robot(
+    robot: Robot,
+    folder: Path,
+    samples: int | None,
+    seed: int,
+    check_samples: int,
+    render_size: int,
+    animation: bool,
+    dots: bool,
+    dexterity: bool,
+    dexterity_samples: int | None,
+    render_problem: str | None,
+    warn: Callable[[str], None],
+) -> RobotResult:
+    """One robot's stages, every file into ``folder``."""
+    bar = _stage_bar(6, robot.name)
+    times: dict[str, float] = {}
+    t = time.perf_counter()
+    check = crosscheck(robot, samples=check_samples, seed=seed, stepped_targets=4, hold_s=0.5)
+    times["crosscheck"] = time.perf_counter() - t
+    bar.update()
+    t = time.perf_counter()
+    ws = sample_workspace(robot, samples, seed=seed)
+    times["workspace"] = time.perf_counter() - t
+    bar.update()
+    t = time.perf_counter()
+    files = [*plot_views(robot, ws, folder), plot_section(robot, ws, folder)]
+    paper_ws = None
+    if robot.name in PAPER_FRAME:
+        paper_ws = sample_workspace(robot, samples, seed=seed, frame=PAPER_FRAME[robot.name])
+        files.append(plot_frame_comparison(robot, ws, paper_ws, folder / "paper_frame.png"))
+    env: Envelope | None = None
+    try:
+        env = ws.envelope()
+    except ArgumentError as exc:  # a workspace too thin (or too sparsely sampled) to have a solid envelope
+        warn(f"{exc} (no envelope.stl or data sheet; the renders show the sampled points)")
+    if env is not None:
+        files.append(env.save(folder / "envelope.stl"))
+        files += draw_datasheet(robot, ws, folder, env)
+    times["plots"] = time.perf_counter() - t
+    bar.update()
+    t = time.perf_counter()
+    if render_problem is None:
+        try:
+            files += render_views(robot, ws, folder, size=render_size, envelope=None if dots else env)
+            if animation:
+                files.append(render_animation(robot, ws, folder / animation_name(), seed=seed))
+        except RenderError as exc:
+            render_problem = str(exc)
+            warn(f"{render_problem} (plots, metrics and the report are still written)")
+    times["renders"] = time.perf_counter() - t
+    bar.update()
+    t = time.perf_counter()
+    dmap = None
+    if dexterity:
+        dmap = dexterity_map(robot, dexterity_samples, seed=seed)
+        files += plot_dexterity(robot, dmap, folder)
+        if render_problem is None:
+            files.append(render_dexterity(robot, dmap, folder / "render_dexterity.png", size=render_size))
+    times["dexterity"] = time.perf_counter() - t
+    bar.update()
+    metrics = {**ws.metrics(), **_claim_fields(robot, ws)}
+    if env is not None:
+        metrics["envelope"] = env.metrics()
+        metrics["datasheet_mm"] = dimensions(robot, ws)
+    if dmap is not None:
+        metrics["dexterity"] = dmap.metrics()
+    if paper_ws is not None:
+        metrics["paper_frame"] = {
+            k: paper_ws.metrics()[k]
+            for k in ("frame", "samples", "max_reach_m", "shoulder_reach_m", "volume_m3", "volume_continuum_m3")
+        }
+    files.append(atomic_write_text(folder / "metrics.json", json_text(metrics) + "\n"))
+    files.append(atomic_write_text(folder / "crosscheck.json", json_text(check.to_dict()) + "\n"))
+    bar.update()
+    bar.close()
+    return RobotResult(robot, ws, check, paper_ws, dmap, env, files, render_problem, times)
+
+
+def _claim_fields(robot: Robot, ws: Workspace) -> dict[str, Any]:
+    claim = CLAIMS.get(robot.name)
+    if claim is None:
+        return {}
+    return {
+        "claim": {
+            "source": claim.who,
+            "text": claim.text,
+            "value_m": claim.value_m,
+            "compare": claim.compare,
+            "definition": claim.definition,
+        }
+    }

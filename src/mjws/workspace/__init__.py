@@ -1,0 +1,20 @@
+"""The reachable workspace of the tool point: Monte Carlo samples → voxels → volume, reach, envelope.
+
+Uses the kinematics, the fused kernel it generates (:mod:`~mjws.workspace.kernel`) and the generated model
+(collision-aware sampling). Which module for what:
+
+* :mod:`~mjws.workspace.sampling` — :func:`sample_workspace`: the run, its stopping rule and its numbers;
+* :mod:`~mjws.workspace.sampler` — the threaded (or Dask) sampler behind it;
+* :mod:`~mjws.workspace.kernel` — the fused kernel's source: draw → chain → voxel, reaches, sweep cells;
+* :mod:`~mjws.workspace.grid` — the voxel grid; :mod:`~mjws.workspace.convergence` — when to stop;
+* :mod:`~mjws.workspace.continuum` — the volume of the workspace itself, with its error;
+* :mod:`~mjws.workspace.collisions` — configurations in contact rejected (MuJoCo);
+* :mod:`~mjws.workspace.result` — :class:`Workspace`, the result and its files;
+* :mod:`~mjws.workspace.envelope` — :class:`Envelope`, the boundary as a closed mesh.
+"""
+
+from mjws.workspace.envelope import Envelope
+from mjws.workspace.result import Workspace
+from mjws.workspace.sampling import sample_workspace
+
+__all__ = ["Envelope", "Workspace", "sample_workspace"]

@@ -1,0 +1,338 @@
+"""The fused workspace kernel: draw → chain → position → voxel, reach statistics and the sweep cells.
+
+One pass per sample, no pose stored. Besides the voxel counts it keeps, per call, the largest
+distance of the sampled point from DH frame 0, from the shoulder, from joint 1's axis and of the
+wrist centre (:mod:`mjws.kinematics.references`), and marks the cells the continuum volume is estimated
+from (:mod:`mjws.workspace.continuum`): the sampled point in coordinates of the sweep joint's axis, with
+that joint's own motion taken out.
+
+Layout (per block of :data:`_B` samples): a loop draws the joints; a second, which LLVM vectorises,
+does everything else that is arithmetic — the points carried back joint by joint
+(:func:`mjws.jit.codegen.points_code`), reaches, the voxel and sweep-cell indices, the angles — and keeps
+its reductions (extremes, the farthest sample) per lane, so it has no loop-carried dependence; a
+third, scalar loop only scatters into the grid and the sweep cells, so that many samples' cache
+misses are in flight at once. Joint values are not kept: the few samples that need theirs (the
+farthest one, captures) draw them again from their index.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from typing import TYPE_CHECKING
+
+from mjws.jit import streams
+from mjws.jit.codegen import Lin, points_code, snap
+from mjws.jit.kernels import header, indent
+from mjws.jit.vecmath import pseudo_angle_lines
+from mjws.kinematics.references import references
+
+if TYPE_CHECKING:
+    from mjws.kinematics.robot import Robot
+
+__all__ = ["WS_STATS", "workspace_source"]
+
+_B = 512
+#: stats: [max r² from DH frame 0, its index, min xyz, max xyz, captures, overflow, max shoulder r²,
+#: max horizontal ρ², max wrist-centre r² from the shoulder, max wrist-centre ρ²] (+ dof: the farthest q)
+WS_STATS = 14
+# Per-lane reductions of the first loop (rows of the float scratch ``sc``), in this order:
+_LANES = ("best", "rs2", "rh2", "rw2", "rwh2", "mnx", "mny", "mnz", "mxx", "mxy", "mxz")
+_LANE_INIT = (-1.0, -1.0, -1.0, -1.0, -1.0, "np.inf", "np.inf", "np.inf", "-np.inf", "-np.inf", "-np.inf")
+_ANG = len(_LANES)  # first row of the angles the scatter loop reads
+
+# The sweep joint's axis coordinates of the point (the parameters hoisted to ``ax0 … ax11``).
+_SWEEP_COORDS = [
+    "sw_x = rr_p0 - ax0",
+    "sw_y = rr_p1 - ax1",
+    "sw_z = rr_p2 - ax2",
+    "sw_zeta = sw_x * ax3 + sw_y * ax4 + sw_z * ax5",
+    "sw_u = sw_x * ax6 + sw_y * ax7 + sw_z * ax8",
+    "sw_w = sw_x * ax9 + sw_y * ax10 + sw_z * ax11",
+]
+
+
+def _row(r: int) -> str:
+    return f"sc[{r * _B} + j]"
+
+
+def _sweep_first(mode: int, ncut: int, trig: tuple[str, str] = ("", "")) -> list[str]:
+    """First-loop lines: the sweep cell (``si`` row 1) and the values its scatter takes (``sc`` rows from
+    :data:`_ANG`). Mode 1: full turn, the (ρ, ζ) cell; 2: partial turn, per cut k the angle ``φ − s·q``
+    measured from ``2πk/ncut``, as a diamond angle in ``[0, 4)`` (strictly increasing with the angle in
+    ``[0, 2π)``; :func:`mjws.workspace.continuum.angle_of_pseudo` turns the extremes back): the point turned back by the
+    sweep joint (``trig``: the names of its sin and cos, ``s·q`` included) and by the cut; 3: slide, the
+    extent ``ζ − s·q`` in the (u, w) cell."""
+    if mode == 0:
+        return []
+    out = [*_SWEEP_COORDS, "q0 = sdir * qsw"]
+    if mode == 3:
+        return [
+            *out,
+            "i1 = min(max(int((sw_u - o1) * inv_c2), 0), n1 - 1)",
+            "i2 = min(max(int((sw_w - o2) * inv_c2), 0), n2 - 1)",
+            f"si[{_B} + j] = 2 * (i1 * n2 + i2)",
+            f"{_row(_ANG)} = sw_zeta - q0",
+        ]
+    out += [
+        "sw_rho = math.sqrt(sw_u * sw_u + sw_w * sw_w)",
+        "i1 = min(int(sw_rho * inv_c2), n1 - 1)",
+        "i2 = min(max(int((sw_zeta - o2) * inv_c2), 0), n2 - 1)",
+    ]
+    if mode == 1:
+        return [*out, f"si[{_B} + j] = i1 * n2 + i2"]
+    sq, cq = trig
+    out += [f"si[{_B} + j] = {2 * ncut} * (i1 * n2 + i2)",
+            f"pu = {cq} * sw_u + {sq} * sw_w", f"pw = {cq} * sw_w - {sq} * sw_u"]  # fmt: skip
+    for k in range(ncut):
+        c, s = snap(math.cos(2.0 * math.pi * k / ncut)), snap(math.sin(2.0 * math.pi * k / ncut))
+        out += [f"ku = {c!r} * pu + {s!r} * pw", f"kw = {c!r} * pw - {s!r} * pu"]
+        out += pseudo_angle_lines("ku", "kw", _row(_ANG + k))
+    return out
+
+
+def _sweep_scatter(mode: int, ncut: int) -> list[str]:
+    """Scatter-loop lines for the sweep cells (``ext`` is ``float32``: the stored extreme is the rounded one)."""
+    if mode == 0:
+        return []
+    if mode == 1:
+        return [f"cells[si[{_B} + j]] = 1"]
+    out = [f"e = si[{_B} + j]"]
+    for k in range(ncut if mode == 2 else 1):
+        out += [
+            f"fa = np.float32({_row(_ANG + k)})",
+            f"ext[e + {2 * k}] = min(ext[e + {2 * k}], fa)",
+            f"ext[e + {2 * k + 1}] = max(ext[e + {2 * k + 1}], fa)",
+        ]
+    return out
+
+
+def _draw(robot: Robot, method: str, seed: str | None = None, joints: set[int] | None = None) -> list[str]:
+    """Lines drawing ``x0 … x{dof-1}`` of sample ``i`` (the limits and steps hoisted to ``lo_k``, ``span_k``,
+    ``sig_k``); only ``joints`` if given (each joint has its own counters, so the others do not change).
+    ``seed``: for ``"perturb"`` in the first loop, the source of joint k of the sample's seed configuration
+    (``{k}`` in it), read from the block's scratch; else it is read from ``seeds`` (an integer remainder per
+    sample would keep the loop from vectorising)."""
+    dof = robot.dof
+    unit = streams.unit_source("z")
+    if seed is None:
+        seed = f"seeds[(i % nseeds) * {dof} + {{k}}]"
+    draw = {"perturb": [streams.counter_source("i", 2 * dof)], "uniform": [streams.counter_source("i", dof)]}.get(
+        method, []
+    )
+    for k in sorted(joints) if joints is not None else range(dof):
+        if method == "kronecker":
+            draw += [f"z = shifts[{k}] + np.uint64(i) * ALPHA{k}", f"x{k} = lo_{k} + span_{k} * {unit}"]
+        elif method == "perturb":  # counters 2·(i·dof + k) + 1 and + 2
+            draw += [*streams.mix_step_source(2 * k + 1), f"u1 = {unit}"]
+            draw += [*streams.mix_step_source(2 * k + 2), f"u2 = {unit}"]
+            draw += [
+                f"x{k} = {seed.format(k=k)} + sig_{k} * SQRT6 * (u1 + u2 - 1.0)",
+                f"x{k} = min(max(x{k}, lo_{k}), lo_{k} + span_{k})",
+            ]
+        else:
+            draw += [*streams.mix_step_source(k + 1), f"x{k} = lo_{k} + span_{k} * {unit}"]
+    return draw
+
+
+def _reach_points(robot: Robot, frame: int | None) -> list[tuple[int | None, list[float]]]:
+    """The points the kernel carries back to the mounting frame: the sampled frame's origin, then the
+    shoulder and the wrist centre (:mod:`mjws.kinematics.references`) where they come before the sampled frame."""
+    ref = references(robot)
+    last = robot.n_joints if frame is None else frame
+    out: list[tuple[int | None, list[float]]] = [(frame, [0.0, 0.0, 0.0])]
+    if ref.shoulder_frame <= last:
+        out.append((ref.shoulder_frame, [float(v) for v in ref.shoulder_local]))
+    if ref.wrist_frame is not None and ref.wrist_local is not None and ref.wrist_frame <= last:
+        out.append((ref.wrist_frame, [float(v) for v in ref.wrist_local]))
+    return out
+
+
+def _reach_lines(robot: Robot, frame: int | None, points: list[list[Lin]]) -> list[str]:
+    """Per-sample squared distances ``rr_s2`` (shoulder), ``rr_h2`` (axis 1), ``rr_w2``, ``rr_wh2`` (wrist
+    centre), and ``rr_z``, the height along axis 1, from the points of :func:`_reach_points` (the sampled
+    one as ``rr_p0 … rr_p2``). The ``rr_`` prefix keeps clear of the chain's names."""
+    ref = references(robot)
+    last = robot.n_joints if frame is None else frame
+    c1, a1 = ref.axis_point, ref.axis_dir
+    lines = [f"rr_p{r} = {points[0][r].expr()}" for r in range(3)]
+    rest = iter(points[1:])
+
+    def horizontal(p: str, out: str, along: str) -> list[str]:
+        d = [f"({p}{r} - {c1[r]!r})" for r in range(3)]
+        return [
+            f"{along} = " + " + ".join(f"{d[r]} * {a1[r]!r}" for r in range(3)),
+            f"{out} = " + " + ".join(f"{d[r]} * {d[r]}" for r in range(3)) + f" - {along} * {along}",
+        ]
+
+    lines += horizontal("rr_p", "rr_h2", "rr_z")
+    if ref.shoulder_frame <= last:
+        sh = next(rest)
+        lines += [f"rr_sh{r} = {sh[r].expr()}" for r in range(3)]
+        lines.append("rr_s2 = " + " + ".join(f"(rr_p{r} - rr_sh{r}) * (rr_p{r} - rr_sh{r})" for r in range(3)))
+    else:
+        lines += ["rr_s2 = -1.0", "rr_sh0 = rr_sh1 = rr_sh2 = 0.0"]
+    if ref.wrist_frame is not None and ref.wrist_local is not None and ref.wrist_frame <= last:
+        wc = next(rest)
+        lines += [f"rr_wc{r} = {wc[r].expr()}" for r in range(3)]
+        lines.append("rr_w2 = " + " + ".join(f"(rr_wc{r} - rr_sh{r}) * (rr_wc{r} - rr_sh{r})" for r in range(3)))
+        lines += horizontal("rr_wc", "rr_wh2", "rr_wz")
+    else:
+        lines += ["rr_w2 = -1.0", "rr_wh2 = -1.0"]
+    return lines
+
+
+def _lane_lines() -> list[str]:
+    """First-loop lines keeping the reductions per lane: no dependence between samples, so it vectorises."""
+    row = {name: _row(r) for r, name in enumerate(_LANES)}
+    out = [
+        "dx = rr_p0 - cx",
+        "dy = rr_p1 - cy",
+        "dz = rr_p2 - cz",
+        "r2 = dx * dx + dy * dy + dz * dz",
+        f"better = r2 > {row['best']}",  # strict: a lane keeps its first (lowest) index of a tie
+        f"{row['best']} = r2 if better else {row['best']}",
+        "si[j] = i if better else si[j]",
+    ]
+    for name, value in (("rs2", "rr_s2"), ("rh2", "rr_h2"), ("rw2", "rr_w2"), ("rwh2", "rr_wh2")):
+        out.append(f"{row[name]} = max({row[name]}, {value})")
+    for r, axis in enumerate("xyz"):
+        out.append(f"{row['mn' + axis]} = min({row['mn' + axis]}, rr_p{r})")
+        out.append(f"{row['mx' + axis]} = max({row['mx' + axis]}, rr_p{r})")
+    out += [
+        "ix = min(max(int((rr_p0 - ox) * inv_voxel), 0), nx - 1)",
+        "iy = min(max(int((rr_p1 - oy) * inv_voxel), 0), ny - 1)",
+        "iz = min(max(int((rr_p2 - oz) * inv_voxel), 0), nz - 1)",
+        f"si[{2 * _B} + j] = (ix * ny + iy) * nz + iz",
+    ]
+    return out
+
+
+def _finish(dof: int, draw: list[str]) -> list[str]:
+    """Lines after the last block: the lanes reduced (the farthest sample: ties to the lower index), its
+    configuration drawn again from its index, and ``stats`` written."""
+    names = dict(zip(_LANES, range(len(_LANES)), strict=True))
+    out = ["best = -1.0", "best_i = -1", f"for j in range({_B}):"]
+    out += indent([
+        f"b = {_row(0)}",
+        "if b > best or (b == best and 0 <= si[j] < best_i):",
+        "    best = b",
+        "    best_i = si[j]",
+    ], 4)  # fmt: skip
+    out += ["stats[0] = best", "stats[1] = best_i", "stats[8] = ncap", "stats[9] = over"]
+    for slot, name, how in ((2, "mnx", "min"), (3, "mny", "min"), (4, "mnz", "min"), (5, "mxx", "max"),
+                            (6, "mxy", "max"), (7, "mxz", "max"), (10, "rs2", "max"), (11, "rh2", "max"),
+                            (12, "rw2", "max"), (13, "rwh2", "max")):  # fmt: skip
+        out.append(f"stats[{slot}] = sc[{names[name] * _B}:{(names[name] + 1) * _B}].{how}()")
+    out += ["if best_i >= 0:", "    i = best_i", *indent(draw, 4)]
+    out += [f"    stats[{WS_STATS + k}] = x{k}" for k in range(dof)]
+    return out
+
+
+def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", sweep: int = -1,
+                     mode: int = 0, ncut: int = 1) -> str:  # fmt: skip
+    """Source of the fused ``ws`` kernel for one table, frame, stream and sweep plan.
+
+    ``ws(key, shifts, seeds, nseeds, sig, start, stop, lo, span, origin, inv_voxel, nx, ny, nz,
+    grid, sparse, center, stats, cap_v, cap_q, capmax, mark, call_id, axis, c2, n1, n2, o1, o2,
+    sdir, cells, ext)`` draws samples ``start:stop`` (the streams are defined in
+    :mod:`mjws.jit.streams`):
+
+    * ``"uniform"``: joint k of sample i is ``lo_k + span_k·u``, ``u`` the SplitMix64 output of
+      counter ``i·dof + k + 1`` in the stream ``key`` (iid);
+    * ``"kronecker"``: ``u = frac(shifts_k + i·alpha_k)``, a randomised R_d low-discrepancy
+      sequence, exact in 64-bit fixed point;
+    * ``"perturb"``: seed configuration ``i mod nseeds`` of ``seeds`` (``(nseeds·dof,)``) plus a
+      triangular step of standard deviation ``sig_k`` (two uniforms of the same counter stream),
+      clipped to the limits.
+
+    Any sample depends only on its index, so a split over threads changes nothing. Each
+    position (relative to ``origin``, voxel edge ``1/inv_voxel``, clamped to the ``nx × ny × nz``
+    grid) increments its voxel of ``grid`` (flat ``uint32``). With ``capmax > 0``, the first sample
+    of this call to land in each voxel whose bit ``v`` of ``sparse`` is set (little-endian bytes: the
+    voxels hit at most 3 times before this call) is captured, in index order, to ``cap_v`` (voxel) and ``cap_q`` (its
+    configuration, ``(capmax·dof,)``); ``mark[v] == call_id`` records the voxels already captured in
+    this call, so captures never outnumber voxels. Sweep cells (``mode`` 1–3 of the plan, built in;
+    the sweep joint the free joint ``sweep``; ``axis`` = point, direction, two unit normals, 12 numbers;
+    cells of ``c2`` on an ``n1 × n2`` lattice from ``(o1, o2)``; see :mod:`mjws.workspace.continuum`): 1 marks
+    ``cells[(ρ, ζ)]``, 2 keeps the extremes of ``φ - sdir·q`` measured from each of ``ncut`` equally
+    spaced cuts in ``ext[(ρ, ζ)]`` (``2·ncut`` ``float32``), 3 keeps the extremes of ``ζ - sdir·q`` in
+    ``ext[(u, v)]``. ``stats`` receives
+    :data:`WS_STATS` numbers followed by the configuration of the sample farthest from ``center``.
+    """
+    dof = robot.dof
+    B = _B
+    if sweep < 0:
+        mode = 0
+    # Points only, each carried back joint by joint (no frame's rotation is ever formed).
+    chain, points = points_code(robot, _reach_points(robot, frame), [f"x{k}" for k in range(dof)])
+    draw = _draw(robot, method)
+    nrows = _ANG + (ncut if mode == 2 else 1)
+    # "perturb": the block's seed configurations, gathered by a scalar loop into rows from ``nrows``.
+    gather = [
+        "sr = i0 % nseeds",
+        "for j in range(m):",
+        *[f"    sc[{(nrows + k) * B} + j] = seeds[sr * {dof} + {k}]" for k in range(dof)],
+        "    sr = 0 if sr + 1 == nseeds else sr + 1",
+    ] if method == "perturb" else []  # fmt: skip
+    body = [*chain, *_reach_lines(robot, frame, points), f"qsw = x{sweep}" if sweep >= 0 else "qsw = 0.0"]
+    row = robot.free[sweep] if sweep >= 0 else -1
+    body += _lane_lines() + _sweep_first(mode, ncut, (f"s{row}", f"c{row}"))
+    # The draw in a loop of its own (measured faster than fused: fewer live values), of the joints the
+    # arithmetic uses (the WAM's position does not depend on joint 7).
+    used = {k for k in range(dof) if re.search(rf"\bx{k}\b", "\n".join(body))}
+    xrow = nrows + (dof if method == "perturb" else 0)
+    drawloop = ["for j in range(m):", "    i = i0 + j",
+                *indent(_draw(robot, method, f"sc[{nrows * B} + {{k}} * {B} + j]", used), 4),
+                *[f"    sc[{(xrow + k) * B} + j] = x{k}" for k in sorted(used)]]  # fmt: skip
+    body = [f"x{k} = sc[{(xrow + k) * B} + j]" for k in sorted(used)] + body
+    hoist = [f"{p}_{k} = {p}[{k}]" for p in ("lo", "span", "sig") for k in range(dof)]
+    hoist += [f"ax{k} = axis[{k}]" for k in range(12)]
+    hoist += ["cx, cy, cz = center[0], center[1], center[2]", "ox, oy, oz = origin[0], origin[1], origin[2]"]
+    lines = [
+        *header(),
+        *streams.KERNEL_CONSTANTS,
+        "SQRT6 = 6.0 ** 0.5",
+        *[f"ALPHA{k} = np.uint64({a})" for k, a in enumerate(streams.kronecker_alphas(dof))],
+        "",
+        # error_model="numpy": no zero check per division (the diamond angle divides), so the arithmetic loop
+        # stays vectorised; every divisor is nonzero or guarded by a select.
+        "@numba.njit(nogil=True, cache=True, fastmath={'contract'}, boundscheck=False, error_model='numpy')",
+        "def ws(key, shifts, seeds, nseeds, sig, start, stop, lo, span, origin, inv_voxel, nx, ny, nz,",
+        "       grid, sparse, center, stats, cap_v, cap_q, capmax, mark, call_id, axis, c2, n1, n2, o1, o2,",
+        "       sdir, cells, ext):",
+        # One float and one integer scratch (a single base pointer each keeps the vectoriser's alias
+        # checks to one range test): the lanes and angles; the lanes' farthest index, cell, voxel.
+        f"    sc = np.empty({(nrows + (2 * dof if method == 'perturb' else dof)) * B})",
+        f"    si = np.full({3 * B}, -1, dtype=np.int64)",
+        *[f"    sc[{r * B}:{(r + 1) * B}] = {v}" for r, v in enumerate(_LANE_INIT)],
+        *indent(hoist, 4),
+        "    ncap = 0",
+        "    over = 0",
+        "    inv_c2 = 1.0 / c2",
+        f"    for i0 in range(start, stop, {B}):",
+        f"        m = min({B}, stop - i0)",
+        *indent(gather, 8),
+        *indent(drawloop, 8),
+        "        for j in range(m):",
+        "            i = i0 + j",
+        *indent(body, 12),
+        "        for j in range(m):",
+        f"            grid[si[{2 * B} + j]] += np.uint32(1)",
+        *indent(_sweep_scatter(mode, ncut), 12),
+        "        if capmax > 0:",
+        "            for j in range(m):",
+        f"                v = si[{2 * B} + j]",
+        "                if (sparse[v >> 3] >> (v & 7)) & 1 and mark[v] != call_id:",
+        "                    mark[v] = call_id",
+        "                    if ncap < capmax:",
+        "                        i = i0 + j",
+        *indent(draw, 24),
+        "                        cap_v[ncap] = v",
+        *[f"                        cap_q[ncap * {dof} + {k}] = x{k}" for k in range(dof)],
+        "                        ncap += 1",
+        "                    else:",
+        "                        over = 1",
+        *indent(_finish(dof, draw), 4),
+    ]
+    return "\n".join(lines) + "\n"

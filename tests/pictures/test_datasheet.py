@@ -1,0 +1,49 @@
+"""The data-sheet drawing: its dimensions are the workspace's metrics, and each is printed on the drawing."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import mjws
+from mjws.pictures.datasheet import _side, _top, dimensions, draw_datasheet
+
+
+@pytest.mark.parametrize("name", ["wam7", "ur5e"])
+def test_dimensions_come_from_the_metrics_and_are_drawn(name: str, tmp_path) -> None:
+    robot = mjws.load_robot(name)
+    ws = mjws.sample_workspace(robot, 4_000_000)
+    d = dimensions(robot, ws)
+    shoulder = mjws.kinematics.references.references(robot).shoulder(robot, robot.home)[0]
+    assert d["shoulder_reach_mm"] == pytest.approx(1000 * ws.shoulder_reach_m, abs=1e-9)
+    assert d["horizontal_reach_mm"] == pytest.approx(1000 * ws.horizontal_reach_m, abs=1e-9)
+    assert d["above_shoulder_mm"] == pytest.approx(1000 * (ws.bbox_max_m[2] - shoulder[2]), abs=1e-9)
+    assert d["below_shoulder_mm"] == pytest.approx(1000 * (shoulder[2] - ws.bbox_min_m[2]), abs=1e-9)
+    lo, hi = robot.joints[robot.joint_rows[0]].limits
+    assert d["joint1_range_deg"] == pytest.approx(math.degrees(hi - lo))
+    # The dead zone: no sampled point is closer to joint 1's axis (the axis is the mounting z here).
+    assert np.hypot(ws.points[:, 0], ws.points[:, 1]).min() * 1000 == pytest.approx(d["dead_zone_radius_mm"])
+    env = ws.envelope()
+    texts = [t.get_text() for fig in (_side(robot, ws, env, d), _top(robot, ws, env, d)) for t in fig.axes[0].texts]
+    for label in (f"R {d['shoulder_reach_mm']:.0f}", f"{d['above_shoulder_mm']:.0f}", f"{d['below_shoulder_mm']:.0f}",
+                  f"R {d['horizontal_reach_mm']:.0f}"):  # fmt: skip
+        assert label in texts, (label, texts)
+    assert (f"joint 1: {d['joint1_range_deg']:.0f}°" in texts) == (name == "wam7")  # UR5e's joint 1 turns fully
+    paths = draw_datasheet(robot, ws, tmp_path, env)
+    assert sorted(p.name for p in paths) == sorted(
+        f"envelope_{v}.{f}" for v in ("side", "top") for f in ("png", "svg", "pdf")
+    )
+    assert all(p.stat().st_size > 10_000 for p in paths)
+    assert (tmp_path / "envelope_side.svg").read_text().startswith("<?xml")
+
+
+def test_a_locked_joint_1_has_no_range_sector() -> None:
+    """The paper's 6-DOF WAM holds joint 1 at 0: its top view has no sector, and says so."""
+    robot = mjws.load_robot("wam6")
+    ws = mjws.sample_workspace(robot, 1_000_000)
+    d = dimensions(robot, ws)
+    assert d["joint1_range_deg"] == 0.0
+    texts = [t.get_text() for t in _top(robot, ws, ws.envelope(), d).axes[0].texts]
+    assert "joint 1 locked" in texts and not any(t.startswith("joint 1: ") for t in texts)
