@@ -8,7 +8,8 @@ The packages, lowest first (each imports only from those before it):
 * :mod:`mjws.spec` — TOML spec files in and out, the bundled catalogue;
 * :mod:`mjws.formats` — MJCF, URDF, any arm in (:func:`load_robot`), the cross-check, pose files;
 * :mod:`mjws.workspace` — sampling, volume, reach, the envelope;
-* :mod:`mjws.dexterity` — dexterity maps, IK, pose queries;
+* :mod:`mjws.dexterity` — dexterity maps, IK, pose queries, the map's inverse;
+* :mod:`mjws.placement` — where to mount the arm in a cell: :func:`place_base`;
 * :mod:`mjws.pictures` — figures, renders, the data sheet;
 * :mod:`mjws.study` — the one-command study and its report;
 * :mod:`mjws.cli` — the ``mjws`` command.
@@ -35,6 +36,7 @@ from mjws.formats import (
 )
 from mjws.formats.crosscheck import crosscheck
 from mjws.kinematics import Joint, LinkDynamics, Robot
+from mjws.placement import Cell, Placement, Tasks, load_cell, load_tasks, place_base
 from mjws.spec import list_robots, parse_spec, spec_toml
 from mjws.workspace import Envelope, Workspace, sample_workspace
 
@@ -43,6 +45,7 @@ _compat.install()
 __all__ = [
     "ArgumentError",
     "ArgumentTypeError",
+    "Cell",
     "CheckError",
     "CrosscheckReport",
     "DexterityMap",
@@ -51,9 +54,11 @@ __all__ = [
     "Joint",
     "LinkDynamics",
     "MjwsError",
+    "Placement",
     "RenderError",
     "Robot",
     "SpecError",
+    "Tasks",
     "Workspace",
     "__version__",
     "build_mjcf",
@@ -63,9 +68,12 @@ __all__ = [
     "crosscheck",
     "dexterity_map",
     "list_robots",
+    "load_cell",
     "load_robot",
+    "load_tasks",
     "mjcf",
     "parse_spec",
+    "place_base",
     "sample_workspace",
     "solve_ik",
     "spec_toml",

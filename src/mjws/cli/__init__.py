@@ -1,5 +1,7 @@
 """The ``mjws`` command line: :mod:`~mjws.cli.app` parses and prints, :mod:`~mjws.cli.commands` calls the library.
 
+:mod:`~mjws.cli.place` holds ``mjws place`` and ``mjws reach --scene --base``.
+
 Nothing imports the CLI. Exit codes: 0 ok, 1 a check failed, 2 bad input or usage (one line on stderr),
 3 an internal error (a bug in mjws), 130 interrupted.
 """

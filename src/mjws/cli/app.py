@@ -22,7 +22,7 @@ from mjws._version import __version__
 
 # MuJoCo picks its GL backend at import time: mjws._gl (imported first by the package)
 # defaults MUJOCO_GL to egl and disarms an unusable value; matplotlib gets Agg.
-from mjws.cli import commands
+from mjws.cli import commands, place
 from mjws.core.limits import MAX_CHECK_SAMPLES, MAX_SAMPLES, MAX_SEED, MAX_TARGETS
 from mjws.errors import MjwsError, MjwsWarning
 
@@ -185,8 +185,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--map", metavar="MAP.npz", help="a dexterity map of this robot (mjws dexterity -o): its index per pose"
     )
+    p.add_argument("--scene", metavar="CELL.xml", help="check at --base in this MJCF cell (poses in its world frame)")
+    p.add_argument("--base", type=float, nargs=4, metavar=("X", "Y", "Z", "YAW"),
+                   help="the mount's pose in the cell: metres, yaw in radians (default 0 0 0 0)")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.set_defaults(func=commands.cmd_reach)
+    p = add("place", "where to mount the arm: base placement for task poses in a cell (exit 1 if some unreached)")
+    p.add_argument("robot", metavar="ROBOT|SPEC")
+    p.add_argument("tasks", metavar="TASKS", help=".csv (x,y,z,qw,qx,qy,qz[,name][,weight]; world frame) or .npy")
+    p.add_argument("--scene", metavar="CELL.xml", help="MJCF of the cell's static geoms (default: the floor z = 0)")
+    p.add_argument("--map", metavar="MAP.npz", help="this robot's dexterity map (default: built at its defaults)")
+    p.add_argument("--region", type=float, nargs=4, metavar=("XMIN", "XMAX", "YMIN", "YMAX"),
+                   help="where the mount may go [m] (default: the tasks' box grown by the arm's reach)")  # fmt: skip
+    p.add_argument("--z", type=float, default=0.0, metavar="Z", help="height of the mounting frame [m] (0)")
+    p.add_argument("--yaw-steps", type=_count(1, 3600), default=72, metavar="N", help="yaws tried (72)")
+    p.add_argument("--margin-m", type=float, default=0.0, metavar="M", help="placement error to tolerate [m] (0)")
+    p.add_argument("--top", type=_count(1, 1000), default=10, metavar="K", help="candidates verified by IK (10)")
+    p.add_argument("--seed", type=_seed, default=0)
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("-o", "--output", metavar="RESULT.json", help="write the result as JSON")
+    p.add_argument("--plots", metavar="DIR", help="placement_map.png, placement_render.png, placement.mp4")
+    p.set_defaults(func=place.cmd_place)
     return parser
 
 

@@ -233,6 +233,15 @@ def cmd_reach(args: argparse.Namespace) -> int:
     if dmap is not None and dmap.frame is not None:
         raise ArgumentError(f"{args.map}: a map of DH frame {dmap.frame}, not of the tool (mjws dexterity --frame)")
     T = poses_to_transforms(rows)
+    if args.scene is not None or args.base is not None:
+        if dmap is not None:
+            raise ArgumentError("--map answers for the mount at the origin: not with --scene or --base")
+        from mjws.cli.place import reach_at_base
+
+        at_base, ok = reach_at_base(args, robot, T)
+        for r, row in zip(at_base, rows, strict=True):
+            r["pose"] = [float(v) for v in row]
+        return _print_reach(args, robot.name, at_base, ok)
     res = solve_ik(robot, T, pos_tol=args.pos_tol / 1000.0, rot_tol=math.radians(args.rot_tol))
     index = dmap.index_at(T) if dmap is not None else None
     in_map = dmap.reached(T) if dmap is not None else None
@@ -249,21 +258,30 @@ def cmd_reach(args: argparse.Namespace) -> int:
     if index is not None and in_map is not None:
         for r, idx, held in zip(results, index, in_map, strict=True):
             r["index"], r["in_map"] = float(idx), bool(held)
+    return _print_reach(args, robot.name, results, res.success)
+
+
+def _print_reach(args: argparse.Namespace, name: str, results: list[dict[str, Any]], ok: np.ndarray) -> int:
     if args.json:
-        print(json_text({"robot": robot.name, "poses": results}))
+        print(json_text({"robot": name, "poses": results}))
     else:
-        extra = "  map index  in map" if dmap is not None else ""
+        with_map = "index" in results[0]
+        at_base = "collision_free" in results[0]
+        extra = "  map index  in map" if with_map else "  contact" if at_base else ""
         print(f"{'#':>4} {'x':>8} {'y':>8} {'z':>8}  {'reachable':9} {'pos err (mm)':>12} {'rot err (deg)':>13}{extra}")
         for n, r in enumerate(results, start=1):
             x, y, z = r["pose"][:3]
-            tail = f"  {r['index']:>9.3f}  {'yes' if r['in_map'] else 'no':>6}" if dmap is not None else ""
+            tail = f"  {r['index']:>9.3f}  {'yes' if r['in_map'] else 'no':>6}" if with_map else ""
+            if at_base and r["contact"]:
+                tail = "  " + " – ".join(r["contact"])
             print(
                 f"{n:>4} {x:>8.4f} {y:>8.4f} {z:>8.4f}  {'yes' if r['reachable'] else 'NO':9} "
                 f"{1000 * r['pos_err_m']:>12.3f} {math.degrees(r['rot_err_rad']):>13.3f}{tail}"
             )
-        print(f"{int(res.success.sum())} of {len(results)} poses reachable (IK within {args.pos_tol:g} mm / "
-              f"{args.rot_tol:g} deg)")  # fmt: skip
-    return 0 if bool(np.all(res.success)) else 1
+        how = " and contact-free in the cell" if at_base else ""
+        print(f"{int(np.sum(ok))} of {len(results)} poses reachable (IK within {args.pos_tol:g} mm / "
+              f"{args.rot_tol:g} deg{how})")  # fmt: skip
+    return 0 if bool(np.all(ok)) else 1
 
 
 def cmd_dexterity(args: argparse.Namespace) -> int:

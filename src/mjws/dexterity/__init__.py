@@ -8,7 +8,9 @@ Uses the kinematics, the workspace's grid and continuum lattice, and the fused k
 * :mod:`~mjws.dexterity.bins` — orientation cells (approach direction × roll);
 * :mod:`~mjws.dexterity.cells` — per-cell accumulators, a partial turn's sectors folded into voxels;
 * :mod:`~mjws.dexterity.kernel` — the fused kernel's source;
-* :mod:`~mjws.dexterity.ik` — :func:`solve_ik`, batched damped least squares with restarts.
+* :mod:`~mjws.dexterity.ik` — :func:`solve_ik`, batched damped least squares with restarts;
+* :mod:`~mjws.dexterity.inverse` — the map turned around: which base poses hold which task poses
+  (:meth:`DexterityMap.inverse`, base placement's building block).
 """
 
 from mjws.dexterity.ik import IKResult, solve_ik

@@ -1,13 +1,14 @@
 """Inverse kinematics: damped least squares on the analytic Jacobian, batched, with seeded restarts.
 
-For each target pose ``T`` (mounting frame) the solver iterates ``Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ e`` on
-the compiled :meth:`Robot.jacobian`, ``e`` the position error and the rotation error (the rotation
-vector of ``R_target · Rᵀ``, its rows weighted by :data:`ROT_WEIGHT_M` so that one radian counts as
-that many metres), each step clipped to :data:`MAX_STEP` and the joints to their limits (continuous
-joints wrap). Targets not solved from the first start (``q0``, default ``home``) are retried from
-seeded random configurations inside the limits; the best attempt is kept. Every target is solved at
-once: each iteration is one compiled ``fk`` and ``jacobian`` call over the batch and one batched 6×6
-solve.
+For each target pose ``T`` (mounting frame) the solver iterates ``Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ e`` on the compiled
+:meth:`Robot.jacobian`, ``e`` the position error and the rotation error (the rotation vector of ``R_target ·
+Rᵀ``, its rows weighted by :data:`ROT_WEIGHT_M` so that one radian counts as that many metres), each step
+clipped to :data:`MAX_STEP` and the joints to their limits (continuous joints wrap). A target stops iterating
+once its errors are within :data:`FINISH` of the tolerances, or when its error has stopped falling (by
+:data:`STALL_M` in :data:`STALL` iterations), so a batch costs what its hard targets cost. Targets not solved
+from the first start (``q0``, default ``home``) are retried from seeded random configurations inside the
+limits; the best attempt is kept. Every target is solved at once: each iteration is one compiled ``fk`` and
+``jacobian`` call over the batch and one batched 6×6 solve.
 """
 
 from __future__ import annotations
@@ -33,6 +34,9 @@ __all__ = ["IKResult", "solve_ik"]
 ROT_WEIGHT_M = 0.1  # [m per rad]: a characteristic length that makes rotation rows commensurate
 MAX_STEP = 0.3  # [rad or m] per joint per iteration
 DAMPING = 1e-2  # λ [m]
+FINISH = 1e-2  # a target stops iterating once within this fraction of both tolerances (10 µm, 0.01° by default)
+STALL = 10  # ... or after this many iterations without its error falling by STALL_M
+STALL_M = 1e-6  # [m] (rotation counted at ROT_WEIGHT_M per rad)
 
 
 @dataclass(frozen=True)
@@ -168,18 +172,31 @@ def solve_ik(
             used[todo] += 1
         q = np.clip(start[: len(todo)] if attempt else start[todo], lo, hi)
         tgt = target[todo]
+        live = np.arange(len(todo))  # targets still iterating: not yet well inside the tolerances, not stalled
+        best_here = np.full(len(todo), np.inf)
+        since = np.zeros(len(todo), dtype=np.int64)
         for _ in range(max_iter):
-            dp, w, pos = _errors(robot, q, tgt, position_only)
+            dp, w, pos = _errors(robot, q[live], tgt[live], position_only)
+            rot = np.linalg.norm(w, axis=1)
+            cost = pos + ROT_WEIGHT_M * rot
+            improved = cost < best_here[live] - STALL_M
+            best_here[live] = np.minimum(best_here[live], cost)
+            since[live] = np.where(improved, 0, since[live] + 1)
+            keep = ~((pos <= FINISH * pos_tol) & (rot <= FINISH * rot_tol)) & (since[live] < STALL)
+            if not keep.all():
+                live, dp, w = live[keep], dp[keep], w[keep]
+            if not len(live):
+                break
             e = np.concatenate([dp, w * ROT_WEIGHT_M], axis=1)
-            J = robot.jacobian(q) * weight[None, :, None]
+            J = robot.jacobian(q[live]) * weight[None, :, None]
             if position_only:
                 e, J = e[:, :3], J[:, :3]
             A = J @ np.swapaxes(J, 1, 2) + DAMPING**2 * np.eye(e.shape[1])
             dq = np.einsum("nij,ni->nj", J, np.linalg.solve(A, e[..., None])[..., 0])
             dq *= np.minimum(1.0, MAX_STEP / np.maximum(np.abs(dq).max(axis=1), 1e-300))[:, None]
-            q = q + dq
-            q[:, wrap] = lo[wrap] + np.mod(q[:, wrap] - lo[wrap], 2.0 * math.pi)
-            q = np.clip(q, lo, hi)
+            ql = q[live] + dq
+            ql[:, wrap] = lo[wrap] + np.mod(ql[:, wrap] - lo[wrap], 2.0 * math.pi)
+            q[live] = np.clip(ql, lo, hi)
         dp, w, pos = _errors(robot, q, tgt, position_only)
         rot = np.linalg.norm(w, axis=1)
         cost = pos + ROT_WEIGHT_M * rot

@@ -251,3 +251,20 @@ class DexterityMap:
                    meta["converged"], meta["est_remaining_rel"], meta["seconds"], meta["spec"], meta["symmetry"],
                    tuple(meta["axis"]), length_m=meta["manipulability_length_m"], frame=meta.get("frame"),
                    **extra)  # fmt: skip
+
+    def inverse(self, tasks: npt.ArrayLike, bases: npt.ArrayLike, margin: float = 0.75) -> npt.NDArray[np.bool_]:
+        """``(B, T)``: whether the map holds each world task pose from each upright base ``(x, y, z, yaw)``.
+
+        Task ``t`` is held from base ``b`` when :meth:`reached` holds ``B⁻¹·T`` (same cells, same ``margin``);
+        ``B`` is the mounting frame at ``(x, y, z)`` turned by ``yaw`` [rad] about the world's z axis. One
+        compiled loop over candidates × tasks (:mod:`mjws.dexterity.inverse`); the building block of base
+        placement (:func:`mjws.place_base`).
+
+        Args:
+            tasks: ``(T, 4, 4)`` (or one ``(4, 4)``) task poses in the world frame [m].
+            bases: ``(B, 4)`` (or one ``(4,)``) base poses ``x, y, z`` [m], ``yaw`` [rad].
+            margin: As in :meth:`reached` [voxels].
+        """
+        from mjws.dexterity.inverse import inverse
+
+        return inverse(self, tasks, bases, margin)

@@ -18,7 +18,7 @@ from mjws._types import ArrayF
 from mjws.errors import ArgumentError
 from mjws.kinematics.transforms import quat_to_matrix
 
-__all__ = ["COLUMNS", "load_poses", "poses_to_transforms"]
+__all__ = ["COLUMNS", "check_pose_rows", "load_poses", "poses_to_transforms"]
 
 COLUMNS = ("x", "y", "z", "qw", "qx", "qy", "qz")
 _NORM_TOL = 1e-6
@@ -43,6 +43,12 @@ def load_poses(path: str | Path) -> ArrayF:
         raise ArgumentError(f"{p}: poses must be a .csv (header x,y,z,qw,qx,qy,qz) or a .npy (N, 7) file")
     if not len(rows):
         raise ArgumentError(f"{p}: no poses")
+    check_pose_rows(p, rows)
+    return rows
+
+
+def check_pose_rows(p: Path, rows: ArrayF) -> None:
+    """Refuses a non-finite value or a quaternion whose norm is off by more than 1e-6, naming ``p``'s row."""
     bad = ~np.isfinite(rows)
     if bad.any():
         r, c = np.argwhere(bad)[0]
@@ -54,7 +60,6 @@ def load_poses(path: str | Path) -> ArrayF:
         raise ArgumentError(
             f"{p}: row {r + 1}: quaternion (qw, qx, qy, qz) has norm {norms[r]:.6g}, not 1 (MuJoCo's order: w first)"
         )
-    return rows
 
 
 def _read_csv(p: Path) -> ArrayF:
