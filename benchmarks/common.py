@@ -20,6 +20,24 @@ def best_of(fn: Callable[[], object], repeat: int = 3) -> float:
     return best
 
 
+def cpu_model() -> str:
+    """The CPU's model name and its widest vector ISA (``AMD EPYC, AVX2`` or ``…, AVX-512``), from /proc/cpuinfo."""
+    name, flags = platform.processor() or platform.machine(), set()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            for line in fh:
+                key, _, value = line.partition(":")
+                if key.strip() == "model name":
+                    name = value.strip()
+                elif key.strip() in ("flags", "Features"):
+                    flags = set(value.split())
+                    break
+    except OSError:
+        pass
+    isa = "AVX-512" if "avx512f" in flags else "AVX2" if "avx2" in flags else "NEON" if "asimd" in flags else "?"
+    return f"{name}, {isa}"
+
+
 def machine() -> str:
     """One line describing where the numbers were measured."""
     import mujoco
@@ -28,7 +46,7 @@ def machine() -> str:
 
     from mjws.jit.runtime import num_threads
 
-    cpu = platform.processor() or platform.machine()
+    cpu = cpu_model()
     return (
         f"{os.cpu_count()} CPUs ({cpu}), {num_threads()} mjws threads, Python {platform.python_version()}, "
         f"numpy {numpy.__version__}, numba {numba.__version__}, mujoco {mujoco.__version__}"

@@ -10,7 +10,9 @@
 3. **Verification** of the best ``top`` candidates (in order of the margin score, then the score; at least two
    voxels apart in x, y or a quarter turn apart in yaw; the mount not overlapping the cell): every task solved
    by IK and checked contact-free in the cell (:mod:`mjws.placement.verify`).
-4. **Ranking** of the verified candidates by verified coverage (weighted), then by the worst reached task's
+4. **Refinement**: the grid neighbours (x, y and yaw) of the best verified candidate are verified too, and
+   again around a better one, up to :data:`REFINE_ROUNDS` times (the map ranks, IK decides).
+5. **Ranking** of the verified candidates by verified coverage (weighted), then by the worst reached task's
    manipulability (``rank_by``). The best is verified again at its ``±margin`` displacements:
    ``coverage_at_margin`` is the worst of them.
 """
@@ -36,7 +38,7 @@ from mjws.placement.cell import Cell, load_cell
 from mjws.placement.matching import check_map
 from mjws.placement.result import Placement
 from mjws.placement.tasks import Tasks, as_tasks
-from mjws.placement.verify import verify_bases
+from mjws.placement.verify import Verified, verify_bases
 
 __all__ = ["MAP_MARGIN", "RANK_BY", "place_base"]
 
@@ -44,6 +46,7 @@ RANK_BY = "coverage, then worst task manipulability"
 MAP_MARGIN = 0.75  # [voxels] DexterityMap.reached's default, checked against IK (README)
 _CHUNK = 1 << 16  # candidates per kernel call (a (tasks × chunk) byte table)
 _MAX_CANDIDATES = 1 << 26
+REFINE_ROUNDS = 3  # hill-climbing steps around the best verified base
 
 
 def _grid(lo: float, hi: float, step: float, pad: int) -> ArrayF:
@@ -99,6 +102,17 @@ def _worst_over_margin(S: ArrayF, k: int) -> ArrayF:
         for dy in (-k, 0, k):
             np.minimum(out, S[:, k + dx : k + dx + nx, k + dy : k + dy + ny], out=out)
     return out
+
+
+def _worst(ver: Verified) -> ArrayF:
+    """Per base, the manipulability of its worst reached task (0 where none is reached)."""
+    return np.array([float(m[r].min()) if r.any() else 0.0 for m, r in zip(ver.manipulability, ver.reached,
+                                                                            strict=True)])  # fmt: skip
+
+
+def _rank(ver: Verified, w: ArrayF) -> npt.NDArray[np.intp]:
+    """Bases best first: by verified coverage, then by the worst reached task's manipulability."""
+    return np.lexsort((-_worst(ver), -(ver.reached.astype(float) @ w)))
 
 
 def _pick(S: ArrayF, Sm: ArrayF, xs: ArrayF, ys: ArrayF, yaws: ArrayF, z: float, top: int, sep: float,
@@ -192,15 +206,37 @@ def place_base(
     if not picked:
         raise ArgumentError(f"{cell.label}: the cell's geoms overlap the arm's base at every candidate tried "
                             "(move the region or the mount height)")  # fmt: skip
-    bases = np.array([[xs_in[i], ys_in[j2], z, yaws[j]] for j, i, j2 in picked])
-    prior = dmap.inverse(tasks.poses, bases, MAP_MARGIN)
-    ver = verify_bases(robot, model, tasks.poses, bases, pos_tol=pos_tol, rot_tol=rot_tol, seed=seed,
-                       length_m=dmap.length_m, prior=prior)  # fmt: skip
     w = tasks.weights / tasks.weights.sum()
+
+    def verify(cands: list[tuple[int, int, int]]) -> Verified:
+        b = np.array([[xs_in[i], ys_in[j2], z, yaws[j]] for j, i, j2 in cands])
+        return verify_bases(robot, model, tasks.poses, b, pos_tol=pos_tol, rot_tol=rot_tol, seed=seed,
+                            length_m=dmap.length_m, prior=dmap.inverse(tasks.poses, b, MAP_MARGIN))  # fmt: skip
+
+    parts = [verify(picked)]
+    # Hill-climb on the verified coverage: the map's score ranks the candidates, but near the best one a
+    # neighbour the map scored a little lower can reach more; its grid neighbours are verified too.
+    seen = set(picked)
+    for _ in range(REFINE_ROUNDS):
+        ver = Verified.concat(parts)
+        best = int(_rank(ver, w)[0])
+        j, i, j2 = picked[best]
+        near = [(jj % len(yaws), ii, kk) for jj in (j - 1, j, j + 1) for ii in (i - 1, i, i + 1) for kk in
+                (j2 - 1, j2, j2 + 1) if 0 <= ii < len(xs_in) and 0 <= kk < len(ys_in)]  # fmt: skip
+        near = [c for c in dict.fromkeys(near) if c not in seen]
+        seen.update(near)
+        near = [c for c in near if model.base_overlap(np.array([xs_in[c[1]], ys_in[c[2]], z, yaws[c[0]]])) is None]
+        if not near:
+            break
+        parts.append(verify(near))
+        picked += near
+        if int(_rank(Verified.concat(parts), w)[0]) < len(picked) - len(near):
+            break  # no neighbour is better: the best is a local optimum of the verified coverage
+    ver = Verified.concat(parts)
+    bases = np.array([[xs_in[i], ys_in[j2], z, yaws[j]] for j, i, j2 in picked])
+    rank = _rank(ver, w)
     coverage = ver.reached.astype(float) @ w
-    worst = np.array([float(m[r].min()) if r.any() else 0.0 for m, r in zip(ver.manipulability, ver.reached,
-                                                                             strict=True)])  # fmt: skip
-    rank = np.lexsort((-worst, -coverage))
+    worst = _worst(ver)
     best = int(rank[0])
     at_margin = float(coverage[best])
     if k:

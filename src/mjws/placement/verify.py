@@ -70,6 +70,16 @@ class Verified:
         """Solved and contact-free."""
         return self.solved & self.collision_free
 
+    @staticmethod
+    def concat(parts: list[Verified]) -> Verified:
+        """The bases of several batches as one."""
+        def cat(f: str) -> npt.NDArray:
+            return np.concatenate([getattr(v, f) for v in parts])
+
+        contact = [c for v in parts for c in v.contact]
+        return Verified(cat("q"), cat("pos_err_m"), cat("rot_err_rad"), cat("solved"), cat("collision_free"),
+                        contact, cat("manipulability"))  # fmt: skip
+
 
 def verify_bases(
     robot: Robot,
