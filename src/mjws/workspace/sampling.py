@@ -1,6 +1,6 @@
 """Monte Carlo workspace sampling: samples → voxel occupancy → reach, volume, bounds, convergence.
 
-The fused kernel (:func:`mjws.jit.kernels.workspace_source`) draws each configuration from a
+The fused kernel (:func:`mjws.workspace.kernel.workspace_source`) draws each configuration from a
 counter-based stream (:mod:`mjws.jit.streams`), computes the sampled frame's position and
 increments its voxel in one pass (:class:`mjws.workspace.sampler.Sampler`): memory is the grid,
 whatever the sample count. With ``samples=None`` the sample count doubles until the
