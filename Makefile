@@ -1,18 +1,20 @@
 # The two commands: `make study` and `make test`. Both create .venv when missing and
-# reinstall the project into it whenever pyproject.toml changed.
+# reinstall the project into it whenever pyproject.toml changed. `make docs` builds the documentation site.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 export MPLBACKEND ?= Agg
+# Material for MkDocs prints a banner about its successor on every build; the build's own warnings still show.
+export NO_MKDOCS_2_WARNING ?= 1
 
-.PHONY: study test test-fast lint bench clean
+.PHONY: study test test-fast docs lint bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test,video,dask]'
+	$(BIN)/python -m pip install --quiet -e '.[test,video,dask,docs]'
 	touch $(STAMP)
 
 study: $(STAMP)
@@ -23,8 +25,14 @@ test: $(STAMP)
 	$(BIN)/ruff format --check src tests benchmarks examples
 	$(BIN)/mypy
 	$(BIN)/python -m pytest -q
+	$(MAKE) --no-print-directory docs
 
-# The edit loop: lint, types and the tests not marked slow (CI runs `make test`, everything).
+# The documentation site (docs/, mkdocs.yml) into site/; any warning (a broken link, an unreadable docstring,
+# a cross-reference to nothing) fails it.
+docs: $(STAMP)
+	$(BIN)/mkdocs build --strict --site-dir site
+
+# The edit loop: lint, types and the tests not marked slow (CI runs `make test`: everything, the docs build too).
 test-fast: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks examples
 	$(BIN)/ruff format --check src tests benchmarks examples
@@ -35,4 +43,4 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/fk.py
 
 clean:
-	rm -rf $(VENV) build dist .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) build dist site .pytest_cache .mypy_cache .ruff_cache
