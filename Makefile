@@ -30,7 +30,7 @@ test: $(STAMP)
 # The documentation site (docs/, mkdocs.yml) into site/; any warning (a broken link, an unreadable docstring,
 # a cross-reference to nothing) fails it.
 docs: $(STAMP)
-	$(BIN)/mkdocs build --strict --site-dir site
+	$(BIN)/python -m mkdocs build --strict --site-dir site
 
 # The edit loop: lint, types and the tests not marked slow (CI runs `make test`: everything, the docs build too).
 test-fast: $(STAMP)
