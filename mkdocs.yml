@@ -73,7 +73,7 @@ nav:
       - Workspace: workspace.md
       - Dexterity and reach: dexterity.md
       - Envelope and data sheet: envelope.md
-      # - Base placement (mjws place): placement.md   # placeholder: documented with the feature
+      - Base placement (mjws place): placement.md
       - The study: study.md
       - The committed report: renders/report.md
   - Performance: performance.md
@@ -89,6 +89,7 @@ nav:
       - mjws.formats: api/formats.md
       - mjws.workspace: api/workspace.md
       - mjws.dexterity: api/dexterity.md
+      - mjws.placement: api/placement.md
       - mjws.pictures: api/pictures.md
       - mjws.study: api/study.md
       - mjws.cli: api/cli.md

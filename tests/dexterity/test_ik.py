@@ -124,3 +124,25 @@ def test_reach_command_bad_poses_exit_2_with_one_line(tmp_path, capsys, name: st
     assert main(["reach", "wam7", str(path)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and re.search(pattern, err), err
+
+
+def test_the_compiled_rotation_error_equals_the_numpy_reference() -> None:
+    """The IK's per-iteration rotation error (compiled, Shepperd per row) against the batched numpy version,
+    on random pairs and the hard cases: equal rotations (angle 0) and half turns (angle π), where the
+    quaternion's largest component changes. Tolerance 1e-14 rad: the same arithmetic, rounding apart."""
+    from mjws.dexterity import ik
+    from mjws.jit.runtime import kernel_module
+    from mjws.jit.streams import random_configurations
+
+    robot = mjws.load_robot("wam7")
+    rng = np.random.default_rng(11)
+    A = robot.fk(random_configurations(robot, 3000, rng))
+    B = robot.fk(random_configurations(robot, 3000, rng))
+    B[:100] = A[:100]
+    B[100:200, :3, :3] = A[100:200, :3, :3] @ np.diag([1.0, -1.0, -1.0])
+    ref = ik._rotation_vector(A[:, :3, :3] @ np.swapaxes(B[:, :3, :3], 1, 2))
+    out = np.empty((len(A), 3))
+    kernel_module(ik._ROTATION_SOURCE).rotation_error(A, B, out)
+    assert np.abs(out - ref).max() <= 1e-14
+    assert np.abs(np.linalg.norm(out[100:200], axis=1) - np.pi).max() <= 1e-7  # the half turns are half turns
+    assert np.abs(out[:100]).max() <= 1e-15

@@ -87,10 +87,10 @@ def plot_placement(p: Placement, model: CellModel, out_path: str | Path) -> Path
             continue
         ax.add_patch(mpatches.Polygon(outline, closed=True, fill=False, edgecolor="#333333", lw=1.1, zorder=2))
         name = model.model.geom(g).name
-        if name:
-            cx, cy = outline.mean(axis=0)
-            ax.annotate(name, (cx, cy), fontsize=7, color="#222222", ha="center", va="center", zorder=2,
-                        bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.7})  # fmt: skip
+        if name:  # at the outline's top-left corner, where neighbouring outlines' names rarely meet
+            ax.annotate(name, (outline[:, 0].min(), outline[:, 1].max()), fontsize=7, color="#222222", ha="left",
+                        va="bottom", zorder=2, bbox={"boxstyle": "round,pad=0.1", "fc": "white", "ec": "none",
+                                                     "alpha": 0.75})  # fmt: skip
     pos = p.tasks.poses[:, :3, 3]
     ok = p.reached
     ax.scatter(pos[ok, 0], pos[ok, 1], s=18, c="#2bb34a", edgecolors="black", linewidths=0.4,
@@ -109,7 +109,7 @@ def plot_placement(p: Placement, model: CellModel, out_path: str | Path) -> Path
     ax.set_facecolor("#f2f2f2")
     ax.set_xlabel("mount x [m] (world)")
     ax.set_ylabel("mount y [m] (world)")
-    ax.legend(loc="upper right", fontsize=8, framealpha=0.85)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize=8, frameon=False)
     buf = io.BytesIO()
     fig.savefig(buf, format="png", bbox_inches="tight")
     return atomic_write_bytes(Path(out_path), buf.getvalue())

@@ -73,6 +73,7 @@ class Verified:
     @staticmethod
     def concat(parts: list[Verified]) -> Verified:
         """The bases of several batches as one."""
+
         def cat(f: str) -> npt.NDArray:
             return np.concatenate([getattr(v, f) for v in parts])
 
