@@ -68,3 +68,31 @@ def test_wheel_contains_the_bundled_models(tmp_path) -> None:
     for robot in mjws.list_robots():
         assert f"mjws/models/{robot}/{robot}.toml" in names
         assert f"mjws/models/{robot}/{robot}.xml" in names
+
+
+def test_the_old_module_paths_import_the_new_modules_with_a_warning() -> None:
+    """Every 0.1 path in mjws._compat.MOVED imports (in a fresh interpreter) as the very module at its 0.2 path,
+    with a DeprecationWarning naming the new path; a name that never existed is still an ImportError."""
+    import subprocess
+    import sys
+
+    code = """
+import importlib, warnings
+import mjws
+from mjws._compat import MOVED
+for old, new in sorted(MOVED.items()):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        mod = importlib.import_module("mjws." + old)
+    assert mod is importlib.import_module("mjws." + new), old
+    assert any(issubclass(w.category, DeprecationWarning) and "mjws." + new in str(w.message) for w in caught), old
+from mjws.mjcf.scene import build_scene
+import mjws.formats.mjcf.scene as s
+assert build_scene is s.build_scene
+try:
+    import mjws.no_such_module
+except ImportError:
+    print("ok", len(MOVED))
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.startswith("ok ") and int(out.split()[1]) >= 40

@@ -30,9 +30,9 @@ _LINK = re.compile(r"\]\(([^)\s]+)\)")
 _PATH = re.compile(r"`((?:src|tests|benchmarks|examples)/[\w/{},.-]+?\.py)(?:::(\w+))?`")
 
 
-def nav_pages() -> list[str]:
+def nav_pages(text: str | None = None) -> list[str]:
     """The ``.md`` files named in ``mkdocs.yml``'s ``nav:`` (a commented-out entry is not one)."""
-    lines = (ROOT / "mkdocs.yml").read_text(encoding="utf-8").splitlines()
+    lines = (text if text is not None else (ROOT / "mkdocs.yml").read_text(encoding="utf-8")).splitlines()
     start = lines.index("nav:")
     found = []
     for line in lines[start + 1 :]:
@@ -75,7 +75,9 @@ def test_the_nav_lists_pages() -> None:
     """Negative control for the parser below: the nav has the pages this test knows must be there."""
     pages = nav_pages()
     assert {"index.md", "getting-started.md", "development.md", "api/index.md", "api/workspace.md"} <= set(pages)
-    assert not any("placement" in p for p in pages), "a commented-out entry is not a page"
+    assert "placement.md" in pages
+    commented = nav_pages("nav:\n  - Home: index.md\n  # - Hidden: hidden.md\n")
+    assert commented == ["index.md"], "a commented-out entry is not a page"
 
 
 def test_every_nav_page_exists() -> None:

@@ -10,7 +10,8 @@
 3. **Verification** of the best ``top`` candidates (in order of the margin score, then the score; at least two
    voxels apart in x, y or a quarter turn apart in yaw; the mount not overlapping the cell): every task solved
    by IK and checked contact-free in the cell (:mod:`mjws.placement.verify`).
-4. **Refinement**: the grid neighbours (x, y and yaw) of the best verified candidate are verified too, and
+4. **Refinement**: the grid neighbours of the best verified candidate (the eight in x, y at its yaw, the next
+   yaw either way in place) are verified too, and
    again around a better one, up to :data:`REFINE_ROUNDS` times (the map ranks, IK decides).
 5. **Ranking** of the verified candidates by verified coverage (weighted), then by the worst reached task's
    manipulability (``rank_by``). The best is verified again at its ``±margin`` displacements:
@@ -166,7 +167,8 @@ def place_base(
         yaw_steps: Yaws tried, evenly over a turn.
         margin_m: Placement error the result must tolerate [m] (rounded up to grid steps).
         top: Candidates verified by IK in the cell.
-        pos_tol, rot_tol: IK tolerances [m], [rad].
+        pos_tol: IK position tolerance [m].
+        rot_tol: IK rotation tolerance [rad].
         seed: Seed of the IK restarts (and of the map, when it is built here).
     """
     t0 = time.perf_counter()
@@ -221,8 +223,9 @@ def place_base(
         ver = Verified.concat(parts)
         best = int(_rank(ver, w)[0])
         j, i, j2 = picked[best]
-        near = [(jj % len(yaws), ii, kk) for jj in (j - 1, j, j + 1) for ii in (i - 1, i, i + 1) for kk in
-                (j2 - 1, j2, j2 + 1) if 0 <= ii < len(xs_in) and 0 <= kk < len(ys_in)]  # fmt: skip
+        near = [(j, ii, kk) for ii in (i - 1, i, i + 1) for kk in (j2 - 1, j2, j2 + 1)
+                if 0 <= ii < len(xs_in) and 0 <= kk < len(ys_in)]  # fmt: skip
+        near += [((j - 1) % len(yaws), i, j2), ((j + 1) % len(yaws), i, j2)]  # and the next yaws, in place
         near = [c for c in dict.fromkeys(near) if c not in seen]
         seen.update(near)
         near = [c for c in near if model.base_overlap(np.array([xs_in[c[1]], ys_in[c[2]], z, yaws[c[0]]])) is None]
