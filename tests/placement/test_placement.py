@@ -288,3 +288,21 @@ def test_reach_at_a_base_in_a_cell(tmp_path, capsys) -> None:
     assert main([*args[:-1], "--scene", str(tmp_path / "cell.xml")]) == 1
     out = capsys.readouterr().out
     assert "wall" in out
+
+
+def test_the_margin_is_the_worst_over_the_displaced_bases(ur5e_map) -> None:
+    """``margin_m``: rounded up to grid steps, each candidate's margin score is at most its score, the best's
+    verified coverage at the margin is at most its coverage — and equals the worst of the eight displaced
+    bases verified here directly."""
+    robot = mjws.load_robot("ur5e")
+    base = np.array([0.1, 0.0, 0.0, 0.0])
+    T = _tasks_from(robot, base, 8, seed=6)
+    p = place_base(robot, T, dmap=ur5e_map, region=(-0.3, 0.5, -0.4, 0.4), margin_m=0.06, top=3)
+    step = ur5e_map.voxel_m / 2
+    assert p.best["margin_m"] == pytest.approx(3 * step) and p.best["margin_m"] >= 0.06
+    assert all(c["map_score_at_margin"] <= c["map_score"] + 1e-12 for c in p.candidates)
+    assert p.best["coverage_at_margin"] <= p.best["coverage"]
+    M = p.best["margin_m"]
+    shifted = np.array([p.base + np.array([dx, dy, 0.0, 0.0]) for dx in (-M, 0, M) for dy in (-M, 0, M) if dx or dy])
+    direct = verify_bases(robot, load_cell(None).model(robot), T, shifted).reached.mean(axis=1)
+    assert p.best["coverage_at_margin"] == pytest.approx(min(direct.min(), p.best["coverage"]))
