@@ -211,3 +211,25 @@ def test_report_holds_the_envelope(study) -> None:
         assert m["envelope"]["watertight"] and m["envelope"]["volume_m3"] == r.envelope.volume_m3
         assert f"encloses {m['envelope']['volume_m3']:.3f} m³" in text
         assert f"reach from the shoulder {m['datasheet_mm']['shoulder_reach_mm']:.0f} mm" in text
+
+
+@pytest.mark.slow
+def test_the_study_places_each_arm_for_its_tasks(tmp_path) -> None:
+    """``run_study(tasks=, scene=)``: placement.json and its pictures per robot, the report's placement line with
+    the same numbers."""
+    import json
+
+    from mjws.dexterity.inverse import base_transforms
+
+    robot = mjws.load_robot("ur5e")
+    T = base_transforms(np.array([[0.3, 0.1, 0.0, 0.0]]))[0] @ robot.fk(robot.home + np.linspace(-0.3, 0.3, 6)[:, None])
+    out = tmp_path / "out"
+    result = run_study(["ur5e"], samples=20_000, out_dir=out, check_samples=500, dexterity_samples=1 << 22,
+                       animation=False, render_size=200, tasks=T)  # fmt: skip
+    p = result.robots[0].placement
+    assert p is not None
+    saved = json.loads((out / "ur5e" / "placement.json").read_text())
+    assert saved["best"] == p.best and saved["best"]["reached"] >= 1
+    assert (out / "ur5e" / "placement_map.png").is_file() and (out / "ur5e" / "placement_render.png").is_file()
+    report = (out / "report.md").read_text()
+    assert f"verified {p.best['reached']} of {p.best['tasks']}" in report and "ur5e/placement_map.png" in report

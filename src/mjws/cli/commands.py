@@ -26,6 +26,8 @@ from mjws.formats.load import load_robot
 from mjws.formats.mjcf import build_mjcf, write_model_folder
 from mjws.formats.poses import load_poses, poses_to_transforms
 from mjws.kinematics.robot import Robot
+from mjws.placement.cell import load_cell
+from mjws.placement.tasks import load_tasks
 from mjws.spec.catalog import list_robots, models_dir
 from mjws.spec.writer import spec_toml
 from mjws.workspace.sampling import sample_workspace
@@ -336,13 +338,20 @@ def cmd_study(args: argparse.Namespace) -> int:
 
     t0 = time.perf_counter()
     check_output_dir(args.out)
-    result = run_study(args.robots or None, samples=args.samples, seed=args.seed, out_dir=args.out)
+    if args.scene is not None and args.tasks is None:
+        raise ArgumentError("--scene is the cell of --tasks: give the task poses too")
+    tasks = load_tasks(args.tasks) if args.tasks is not None else None
+    scene = load_cell(args.scene) if args.scene is not None else None  # both checked before any work
+    result = run_study(args.robots or None, samples=args.samples, seed=args.seed, out_dir=args.out, tasks=tasks,
+                       scene=scene, z=args.z)  # fmt: skip
     for r in result.robots:
         w, c = r.workspace, r.check
         print(
             f"{r.robot.name}: reach {_m(w.shoulder_reach_m)} m from the shoulder, volume {_m(w.volume_continuum_m3)} "
             f"m^3 (continuum; {w.volume_m3:.3f} in voxels) ({w.samples:.3g} samples); "
             f"cross-check {'PASS' if c.passed else 'FAIL'} ({c.max_pos_err_m:.1e} m)"
-        )
+            + (f"; placed at ({r.placement.best['x']:.3f}, {r.placement.best['y']:.3f}) m reaching "
+               f"{r.placement.best['reached']}/{r.placement.best['tasks']} tasks" if r.placement else "")
+        )  # fmt: skip
     print(f"wrote {result.report} and {len(result.robots)} robot folders in {time.perf_counter() - t0:.1f} s")
     return 0 if result.passed else 1

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import mujoco
@@ -108,6 +109,28 @@ def _dexterity_lines(m: DexterityMap, name: str, rendered: bool) -> list[str]:
         "",
         f"![inverse condition number]({name}/dexterity_condition.png)"
         + (f" ![the arm inside its map]({name}/render_dexterity.png)" if rendered else ""),
+        "",
+    ]
+    return out
+
+
+def _placement_lines(r: RobotResult, name: str) -> list[str]:
+    """Where to mount the arm for the study's tasks (``mjws study --tasks``)."""
+    assert r.placement is not None
+    b = r.placement.best
+    unreached = [t for t in r.placement.per_task if not t["reached"]]
+    why = "; ".join(f"{t['name']}" + (f" ({' – '.join(t['contact'])})" if t["contact"] else " (no IK solution)")
+                    for t in unreached[:8])  # fmt: skip
+    out = [
+        f"**Base placement** for {b['tasks']} task poses in {r.placement.cell.label} "
+        f"(`placement.json`; ranked by {b['rank_by']}): mount at ({b['x']:.3f}, {b['y']:.3f}, {b['z']:.3f}) m, "
+        f"yaw {math.degrees(b['yaw_rad']):.1f}°; verified {b['reached']} of {b['tasks']} "
+        f"({100 * b['coverage']:.1f} % weighted) by IK, joint limits and contacts in the cell"
+        + (f"; not reached: {why}" + (" …" if len(unreached) > 8 else "") if unreached else "")
+        + ".",
+        "",
+        f"![placement map]({name}/placement_map.png)"
+        + (f" ![the arm at its base]({name}/placement_render.png)" if r.render_problem is None else ""),
         "",
     ]
     return out
@@ -229,6 +252,8 @@ def _robot_section(r: RobotResult, table: str) -> list[str]:
         out += _envelope_lines(r, name)
     if r.dexterity is not None:
         out += _dexterity_lines(r.dexterity, name, r.render_problem is None)
+    if r.placement is not None:
+        out += _placement_lines(r, name)
     imgs = [f"![{v}]({name}/{v}.png)" for v in ("iso", "top", "side_xz", "side_yz")]
     out += [" ".join(imgs[:2]), "", " ".join(imgs[2:]), "", f"![cross-section]({name}/section_xz.png)", ""]
     if r.render_problem is None:

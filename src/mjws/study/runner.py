@@ -7,7 +7,9 @@ mounting frame), the data-sheet drawings ``envelope_{side,top}.{png,svg,pdf}``, 
 ``dexterity_{index,manipulability,condition}.png`` and ``render_dexterity.png``, ``metrics.json`` (with
 the envelope, the drawing's dimensions and the map's metrics) and ``crosscheck.json``; ``DIR/report.md``
 gathers it all with the DH tables, the vendors' claims beside the computed values and the paper's
-errata. Every file is written atomically. Without OpenGL the renders are skipped with a
+errata. With task poses (``tasks=``, ``mjws study --tasks``) each arm is also placed for them in the cell
+(``placement.json``, ``placement_map.png``, ``placement_render.png``, ``placement.mp4``; the report's
+placement section). Every file is written atomically. Without OpenGL the renders are skipped with a
 one-line reason and everything else is written.
 """
 
@@ -38,6 +40,10 @@ from mjws.pictures.dexterity_plots import plot_dexterity
 from mjws.pictures.dexterity_render import render_dexterity
 from mjws.pictures.plots import plot_frame_comparison, plot_section, plot_views
 from mjws.pictures.render import animation_name, render_animation, render_views
+from mjws.placement.cell import Cell, load_cell
+from mjws.placement.result import Placement
+from mjws.placement.search import place_base
+from mjws.placement.tasks import Tasks, as_tasks
 from mjws.spec.catalog import list_robots
 from mjws.study.claims import CLAIMS, PAPER_FRAME
 from mjws.study.report import format_report
@@ -59,6 +65,7 @@ class RobotResult:
     files: list[Path] = field(default_factory=list)
     render_problem: str | None = None
     seconds: dict[str, float] = field(default_factory=dict)
+    placement: Placement | None = None
 
 
 @dataclass
@@ -88,6 +95,9 @@ def run_study(
     dots: bool = False,
     dexterity: bool = True,
     dexterity_samples: int | None = None,
+    tasks: Tasks | str | Path | None = None,
+    scene: Cell | str | Path | None = None,
+    z: float = 0.0,
     warn: Callable[[str], None] | None = None,
 ) -> StudyResult:
     """Runs the study for ``robots`` (default: every bundled robot) into ``out_dir``.
@@ -103,12 +113,17 @@ def run_study(
         dots: Renders with the workspace subsample as dots instead of the envelope surface.
         dexterity: Also build the dexterity map (default settings) and draw it.
         dexterity_samples: Its samples; ``None``: until converged.
+        tasks: Task poses (world frame) to place each arm for (:func:`~mjws.placement.search.place_base`,
+            with the study's dexterity map): ``placement.json`` and the placement pictures per robot.
+        scene: The cell of the tasks (an MJCF file; default: the floor plane).
+        z: Height of the mount in the cell [m].
         warn: Receives one-line warnings (default: print to stderr).
     """
     warn = warn or (lambda msg: print(f"mjws: warning: {msg}", file=sys.stderr))
     seed = check_seed(seed)
     out = Path(out_dir)
     loaded = [load_robot(r) for r in (robots or list_robots())]
+    placing = None if tasks is None else (as_tasks(tasks), scene if isinstance(scene, Cell) else load_cell(scene))
     for robot in loaded:  # every spec loaded, built and compiled before any work
         compile_model(robot)
     names = [r.name for r in loaded]
@@ -124,7 +139,9 @@ def run_study(
         folder = Path(tempfile.mkdtemp(dir=out, prefix=f".{robot.name}.new-"))
         try:
             result = _run_robot(robot, folder, samples, seed, check_samples, render_size, animation, dots,
-                                dexterity, dexterity_samples, render_problem, warn)  # fmt: skip
+                                dexterity or placing is not None, dexterity_samples, render_problem, warn)  # fmt: skip
+            if placing is not None and result.dexterity is not None:
+                result.placement = _place(robot, result, placing, z, seed, folder)
             replace_dir(folder, final)
         finally:
             shutil.rmtree(folder, ignore_errors=True)
@@ -223,6 +240,22 @@ def _run_robot(
     bar.update()
     bar.close()
     return RobotResult(robot, ws, check, paper_ws, dmap, env, files, render_problem, times)
+
+
+def _place(robot: Robot, r: RobotResult, placing: tuple[Tasks, Cell], z: float, seed: int, folder: Path) -> Placement:
+    """The arm's best base for the study's tasks, with the study's map: ``placement.json`` and its pictures."""
+    assert r.dexterity is not None
+    p = place_base(robot, placing[0], placing[1], dmap=r.dexterity, z=z, seed=seed)
+    r.files.append(p.save(folder / "placement.json"))
+    if r.render_problem is None:
+        from mjws.pictures.placement import write_placement_pictures
+
+        r.files += write_placement_pictures(p, folder)
+    else:
+        from mjws.pictures.placement import plot_placement
+
+        r.files.append(plot_placement(p, p.cell.model(robot), folder / "placement_map.png"))
+    return p
 
 
 def _claim_fields(robot: Robot, ws: Workspace) -> dict[str, Any]:
