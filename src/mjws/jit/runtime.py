@@ -5,8 +5,9 @@ table. It is saved under the cache folder, named by the hash of its source, and 
 numba with ``cache=True``, so a later process loads the machine code instead of compiling
 again. Kernels release the GIL; :func:`run_chunks` spreads one call over a thread pool.
 
-Cache folder: ``$MJWS_CACHE_DIR``, else ``$XDG_CACHE_HOME/mjws``, else ``~/.cache/mjws``; when
-that is not writable, a per-user folder under the system's temporary folder.
+Cache folder: ``$MJWS_CACHE_DIR``, else ``$XDG_CACHE_HOME/mjws``, else ``~/.cache/mjws``, created ``0700``; when
+that is not private or not writable, a private per-user folder under the system's temporary folder (the rules,
+and what is never opened, in :mod:`mjws.jit.diskcache`).
 Threads: ``$MJWS_NUM_THREADS``, else ``$NUMBA_NUM_THREADS``, else the CPUs this process may use.
 Vector width: ``MJWS_VECTOR_BITS=512`` lets LLVM use 512-bit vectors on a CPU with AVX-512 (numba's
 own default prefers 256 bits there); see :func:`configure_vectors`.
@@ -14,12 +15,12 @@ own default prefers 256 bits there); see :func:`configure_vectors`.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import hashlib
 import importlib.util
 import itertools
 import os
-import pickle
 import shutil
 import sys
 import tempfile
@@ -34,12 +35,14 @@ from typing import TYPE_CHECKING
 
 from mjws.core.limits import MAX_THREADS
 from mjws.errors import ArgumentError, MjwsWarning
+from mjws.jit import diskcache
 
 if TYPE_CHECKING:
     from mjws.kinematics.robot import Robot
 
 __all__ = ["BLOCK", "cache_dir", "configure_vectors", "kernel_module", "num_threads", "robot_kernel", "run_chunks"]
 
+_NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
 BLOCK = 256  # poses per block of the structure-of-arrays loops; chunk starts are multiples of it
 _lock = threading.Lock()
 _loaded: dict[str, ModuleType] = {}
@@ -129,6 +132,8 @@ def run_chunks(fn: Callable[[int, int], object], n: int, *, align: int = BLOCK, 
 
 
 _warned_fallback = False
+_chosen: dict[str, Path] = {}  # the fallback chosen for a cache folder, once per process
+_cache_lock = threading.Lock()
 
 
 def _warn(message: str) -> None:
@@ -136,63 +141,52 @@ def _warn(message: str) -> None:
 
 
 def _writable_cache() -> Path:
+    """The cache folder to use (:func:`cache_dir` when it is private and writable, see
+    :mod:`mjws.jit.diskcache`), else a private fallback: ``$TMPDIR/mjws-cache-<uid>`` when that is ours, else
+    a fresh ``mkdtemp`` folder for this process. One warning per process says which and why."""
     global _warned_fallback
     folder = cache_dir()
     try:
-        folder.mkdir(parents=True, exist_ok=True)
-        (folder / ".writable").touch()
-    except OSError as exc:  # a read-only home: compile into a per-user temporary folder instead
-        fallback = Path(tempfile.gettempdir()) / f"mjws-cache-{os.getuid() if hasattr(os, 'getuid') else 'user'}"
-        fallback.mkdir(parents=True, exist_ok=True)
-        if not _warned_fallback:
-            _warned_fallback = True
-            _warn(f"kernel cache {folder} is not writable ({exc.strerror}); caching kernels in {fallback}")
-        folder = fallback
-    return folder
-
-
-def _remove(path: Path) -> None:
-    if path.is_dir() and not path.is_symlink():
-        shutil.rmtree(path, ignore_errors=True)
-    else:
-        with contextlib.suppress(FileNotFoundError):
-            path.unlink()
-
-
-def _check_numba_cache(folder: Path, name: str) -> None:
-    """Removes this module's numba cache files if any of them is damaged (numba would fail on every run
-    with a pickle traceback): an index must unpickle to ``(stamp, overloads)``, a data file at all."""
-    entries = sorted((folder / "__pycache__").glob(f"{name}.*.nb[ic]"))
-    for entry in entries:
-        try:
-            if not entry.is_file():
-                raise ValueError("not a file")
-            with entry.open("rb") as fh:
-                if entry.suffix == ".nbi":
-                    pickle.load(fh)  # numba's version stamp
-                    _stamp, overloads = pickle.loads(fh.read())
-                    if not isinstance(overloads, dict):
-                        raise ValueError("no overload table")
-                else:
-                    pickle.loads(fh.read())
-        except Exception as exc:  # any damage at all: the entry is rebuilt, never trusted
-            for other in entries:
-                _remove(other)
-            _warn(f"kernel cache entry {entry} was damaged ({type(exc).__name__}); removed it, recompiling")
-            return
+        return diskcache.make_private(folder)
+    except diskcache.NotPrivate as exc:
+        why = f"is not private ({exc})"
+    except OSError as exc:  # a read-only home, a file on the way
+        why = f"is not writable ({exc.strerror or exc})"
+    with _cache_lock:
+        fallback = _chosen.get(str(folder))
+        if fallback is None:
+            uid = os.getuid() if hasattr(os, "getuid") else "user"
+            shared = Path(tempfile.gettempdir()) / f"mjws-cache-{uid}"
+            try:
+                fallback = diskcache.make_private(shared)
+            except (diskcache.NotPrivate, OSError):  # another user made it first: one of our own, for this run
+                fallback = Path(tempfile.mkdtemp(prefix=f"mjws-cache-{uid}-"))
+                atexit.register(shutil.rmtree, fallback, True)
+            _chosen[str(folder)] = fallback
+    if not _warned_fallback:
+        _warned_fallback = True
+        _warn(f"kernel cache {folder} {why}; caching kernels in {fallback}")
+    return fallback
 
 
 def _write_source(folder: Path, path: Path, source: str) -> None:
-    """Writes the module whole (numba keys its cache on the file's path and mtime); repairs what is there."""
+    """Writes the module whole (numba keys its cache on the file's content); repairs what is there. A file
+    that is not a regular file of the current user is replaced unread."""
     data = source.encode()
-    if path.is_file() and not path.is_symlink():
-        with contextlib.suppress(OSError):
-            if path.read_bytes() == data:
-                return
+    try:
+        st: os.stat_result | None = os.lstat(path)
+    except FileNotFoundError:
+        st = None
+    if st is not None:
+        why = diskcache.file_problem(st)
+        if why is None:
+            with contextlib.suppress(OSError), open(os.open(path, os.O_RDONLY | _NOFOLLOW), "rb") as fh:
+                if fh.read(len(data) + 1) == data:
+                    return
             _warn(f"kernel cache file {path} did not hold its kernel; rewriting it")
-    elif path.exists() or path.is_symlink():
-        _warn(f"kernel cache path {path} is not a file; replacing it")
-        _remove(path)
+        else:
+            _warn(f"kernel cache path {path} {why}; replacing it")
+            _remove(path)
     fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.stem}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as fh:
@@ -203,10 +197,20 @@ def _write_source(folder: Path, path: Path, source: str) -> None:
             os.unlink(tmp)
 
 
+def _remove(path: Path) -> None:
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    else:
+        with contextlib.suppress(FileNotFoundError):
+            path.unlink()
+
+
 def kernel_module(source: str) -> ModuleType:
     """Imports (writing it first if needed) the generated module with this exact source.
 
-    A damaged cache entry (the module file, numba's index or data) is removed and rebuilt, with one
+    The module is compiled from ``source`` itself, never from a ``.pyc``; numba's cache files are used
+    only when they are the current user's and well formed (:mod:`mjws.jit.diskcache`). A damaged or foreign
+    cache entry (the module file, numba's index or data) is removed and rebuilt, with one
     :class:`~mjws.errors.MjwsWarning`.
     """
     digest = hashlib.sha256(source.encode()).hexdigest()[:20]
@@ -218,14 +222,17 @@ def kernel_module(source: str) -> ModuleType:
         folder = _writable_cache()
         path = folder / f"{name}.py"
         _write_source(folder, path, source)
+        if why := diskcache.private_subdir(folder, "__pycache__"):  # before numba looks into it
+            _warn(f"kernel cache folder {folder / '__pycache__'} {why.removeprefix('it ')}; replaced it")
         configure_vectors()
         spec = importlib.util.spec_from_file_location(name, path)
-        if spec is None or spec.loader is None:  # pragma: no cover - importlib contract
+        if spec is None:  # pragma: no cover - importlib contract
             raise ImportError(f"cannot load generated kernel {path}")
         mod = importlib.util.module_from_spec(spec)
         sys.modules[name] = mod
-        spec.loader.exec_module(mod)
-        _check_numba_cache(folder, name)  # after the import: the data files refer to the module by name
+        exec(compile(source, str(path), "exec"), mod.__dict__)  # mjws's own source, from memory: no .pyc read
+        for message in diskcache.guard_numba_caches(mod, name, folder / "__pycache__"):
+            _warn(message)  # before numba's first call, which loads its index and data
         _loaded[name] = mod
         return mod
 
