@@ -163,6 +163,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--samples", type=_positive_int, default=None, help="workspace samples (default: until converged)")
     p.add_argument("--seed", type=_seed, default=0)
     p.add_argument("--out", default="renders", metavar="DIR", help="output folder (renders/)")
+    p.add_argument(
+        "--force", action="store_true", help="replace robot folders and a report.md holding files mjws did not write"
+    )
     p.set_defaults(func=commands.cmd_study)
     p = add("dexterity", "the reachability map: orientations reached per cell, dexterous volume")
     p.add_argument("robot", metavar="ROBOT|SPEC")

@@ -17,7 +17,8 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from mjws.core.io import atomic_write_text, check_output_dir, check_output_file, json_text
+from mjws.cli import checks
+from mjws.core.io import atomic_write_text, check_output_dir, json_text
 from mjws.dexterity.ik import solve_ik
 from mjws.errors import ArgumentError, RenderError
 from mjws.formats.crosscheck import crosscheck
@@ -59,7 +60,7 @@ def cmd_show(args: argparse.Namespace) -> int:
 def cmd_build(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot)
     out = args.output or (models_dir() / robot.name if robot.path is None or _is_bundled(robot) else robot.name)
-    check_output_dir(out)
+    checks.check_build(args, robot, out)
     for path in write_model_folder(robot, out):
         print(path)
     return 0
@@ -67,8 +68,7 @@ def cmd_build(args: argparse.Namespace) -> int:
 
 def cmd_dh(args: argparse.Namespace) -> int:
     """The DH table of a URDF or MJCF file's chain (or a spec's, in the other convention), printed; ``-o``: a spec."""
-    if args.output:
-        check_output_file(args.output)
+    checks.check_dh(args)
     if Path(args.file).suffix.lower() in (".urdf", ".xml"):
         robot = load_robot(args.file, tip=args.tip, convention=args.convention)
     else:  # a spec or a bundled name: extracted again from its own MJCF (say, to change the convention)
@@ -136,8 +136,7 @@ def _client(scheduler: str | None) -> Iterator[Any]:
 
 def cmd_workspace(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot)
-    if args.output:
-        check_output_file(args.output)  # before the run, not after it
+    checks.check_workspace(args)  # before the run, not after it
     bar, update = progress_bar(f"{robot.name} workspace")
     with _client(args.scheduler) as client:
         return _workspace(args, robot, bar, update, client)
@@ -191,11 +190,8 @@ def _workspace(args: argparse.Namespace, robot: Robot, bar: Any, update: Any, cl
 
 
 def cmd_envelope(args: argparse.Namespace) -> int:
-    from mjws.workspace.envelope import check_mesh_path
-
     robot = load_robot(args.robot)
-    out = check_mesh_path(args.output)  # before the run, like the path itself
-    check_output_file(out)
+    out = checks.check_envelope(args)  # before the run
     bar, update = progress_bar(f"{robot.name} workspace")
     try:
         ws = sample_workspace(robot, args.samples, seed=args.seed, voxel=args.voxel, progress=update)
@@ -225,6 +221,7 @@ def cmd_envelope(args: argparse.Namespace) -> int:
 def cmd_reach(args: argparse.Namespace) -> int:
     from mjws.dexterity.map import DexterityMap
 
+    checks.check_reach(args)  # regular files only: a FIFO would block np.load or open() forever
     robot = load_robot(args.robot)
     rows = load_poses(args.poses)
     dmap = DexterityMap.load(args.map) if args.map else None
@@ -270,10 +267,7 @@ def cmd_dexterity(args: argparse.Namespace) -> int:
     from mjws.dexterity.sampling import dexterity_map
 
     robot = load_robot(args.robot)
-    if args.output:
-        check_output_file(args.output)
-    if args.plots:
-        check_output_dir(args.plots)
+    checks.check_dexterity(args)  # every output path before the run, the pictures' too
     bar, update = progress_bar(f"{robot.name} dexterity map")
     try:
         with _client(args.scheduler) as client:
@@ -318,7 +312,7 @@ def cmd_study(args: argparse.Namespace) -> int:
 
     t0 = time.perf_counter()
     check_output_dir(args.out)
-    result = run_study(args.robots or None, samples=args.samples, seed=args.seed, out_dir=args.out)
+    result = run_study(args.robots or None, samples=args.samples, seed=args.seed, out_dir=args.out, force=args.force)
     for r in result.robots:
         w, c = r.workspace, r.check
         print(

@@ -4,7 +4,10 @@ Every file mjws writes goes through :func:`atomic_open`: a temporary sibling, re
 target when complete. A target that exists and is not a regular file (a device such as
 ``/dev/null``, a folder, a pipe) is refused rather than replaced, and a failure (no permission,
 a full disk) names the user's path, never the temporary file. :func:`check_output_file` and
-:func:`check_output_dir` say the same before a long run starts.
+:func:`check_output_dir` say the same before a long run starts, and refuse an output that is one of
+the command's inputs (:func:`check_not_input`, by ``os.path.samefile``) or whose suffix is not that of
+what is written. Every file mjws reads must be a regular file (:func:`input_problem`): a FIFO or a
+device would block ``open()`` forever or never end.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ import os
 import shutil
 import stat
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import IO, Any
 
@@ -26,8 +29,12 @@ __all__ = [
     "atomic_open",
     "atomic_write_bytes",
     "atomic_write_text",
+    "check_input_file",
+    "check_not_input",
+    "check_not_inside",
     "check_output_dir",
     "check_output_file",
+    "input_problem",
     "json_text",
     "replace_dir",
 ]
@@ -48,9 +55,67 @@ def _not_regular(path: Path) -> str | None:
     return "is not a regular file (a device, pipe or socket): mjws writes only regular files"
 
 
-def check_output_file(path: str | Path) -> Path:
+Inputs = Iterable[str | Path | None]
+
+
+def input_problem(path: str | Path) -> str | None:
+    """Why ``path`` cannot be read as an input file (``None`` when it is a regular file, or a link to one):
+    absent, a folder, or a FIFO, device or socket, checked with ``os.stat`` before anything opens it."""
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        return "no such file"
+    except OSError as exc:
+        return f"cannot be read ({exc.strerror})"
+    if stat.S_ISREG(mode):
+        return None
+    if stat.S_ISDIR(mode):
+        return "is a folder, not a file"
+    kind = "a FIFO" if stat.S_ISFIFO(mode) else "a socket" if stat.S_ISSOCK(mode) else "a device"
+    return f"is {kind}, not a regular file: mjws reads only regular files"
+
+
+def check_input_file(path: str | Path) -> Path:
+    """``path`` as a :class:`Path` if it is a regular file, else an :class:`ArgumentError` naming it."""
+    why = input_problem(path)
+    if why is not None:
+        raise ArgumentError(f"{path}: {why}")
+    return Path(path)
+
+
+def check_not_input(path: str | Path, inputs: Inputs) -> None:
+    """Refuses an output ``path`` that is the same file as one of ``inputs`` (``os.path.samefile``: through
+    links, relative paths, other spellings); absent files are never the same."""
+    for source in inputs:
+        if source is None:
+            continue
+        try:
+            same = os.path.samefile(path, source)
+        except (OSError, ValueError):
+            continue
+        if same:
+            raise ArgumentError(
+                f"{path}: is the input {source}; mjws never writes over what it reads, choose another output path"
+            )
+
+
+def check_not_inside(folder: str | Path, inputs: Inputs) -> None:
+    """Refuses an output ``folder`` that is replaced whole and holds one of ``inputs``."""
+    root = os.path.realpath(folder)
+    for source in inputs:
+        if source is not None and os.path.realpath(source).startswith(root + os.sep):
+            raise ArgumentError(
+                f"{folder}: holds the input {source} and would be replaced; choose another output folder"
+            )
+
+
+def check_output_file(
+    path: str | Path, *, inputs: Inputs = (), suffixes: tuple[str, ...] = (), what: str = "", parent_made: bool = False
+) -> Path:
     """Refuses, before any work, an output path that could not be written: a non-regular target, a
-    missing folder, a folder without write permission.
+    missing folder (unless ``parent_made``: the writer creates it), a folder without write permission,
+    one of the ``inputs``, or a suffix (any case) not in ``suffixes`` (where given; ``what`` names what is
+    written).
 
     Raises:
         ArgumentError: Naming ``path`` and what is wrong.
@@ -59,6 +124,15 @@ def check_output_file(path: str | Path) -> Path:
     why = _not_regular(target)
     if why is not None:
         raise ArgumentError(f"{path}: {why}")
+    check_not_input(target, inputs)
+    if suffixes and target.suffix.lower() not in suffixes:
+        ends = " or ".join(suffixes)
+        got = repr(target.suffix) if target.suffix else "no suffix"
+        raise ArgumentError(f"{path}: {what or 'the output'} is written as {ends}; give a path ending in {ends}, "
+                            f"not {got}")  # fmt: skip
+    if parent_made:
+        check_output_dir(target.parent)
+        return target
     parent = target.parent
     if not parent.is_dir():
         raise ArgumentError(f"{path}: the folder {str(parent)!r} does not exist")

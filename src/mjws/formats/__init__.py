@@ -7,6 +7,7 @@ what:
 * :mod:`~mjws.formats.urdf` — the same model as URDF;
 * :mod:`~mjws.formats.extract` — the exact DH table of a serial chain in a URDF or MJCF file;
 * :mod:`~mjws.formats.load` — :func:`load_robot`: a bundled name, a spec, a URDF or an MJCF file;
+* :mod:`~mjws.formats.inputs` — the files a robot argument reads (refused when not regular files);
 * :mod:`~mjws.formats.crosscheck` — proof that the MJCF and the analytic kinematics agree;
 * :mod:`~mjws.formats.poses` — task pose files (``.csv`` / ``.npy``).
 

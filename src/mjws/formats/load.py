@@ -12,6 +12,7 @@ from typing import Literal
 
 from mjws.errors import ArgumentError, ArgumentTypeError, SpecError
 from mjws.formats.extract import robot_from_file
+from mjws.formats.inputs import check_model_files
 from mjws.kinematics.robot import Robot
 from mjws.spec.catalog import NAME_RE, bundled_spec, list_robots
 from mjws.spec.reader import read_spec
@@ -39,6 +40,7 @@ def load_robot(
     """
     text = str(name_or_path)
     if Path(text).suffix.lower() in (".urdf", ".xml"):
+        check_model_files(text)  # no FIFO or device for MuJoCo to wait on: the file, its includes, meshes, textures
         return robot_from_file(text, tip=tip, convention=convention)
     if tip is not None or convention != "standard":
         raise ArgumentError("tip and convention apply to a .urdf or MJCF .xml file only; a spec states its own")

@@ -22,7 +22,9 @@ if TYPE_CHECKING:
     from mjws.dexterity.map import DexterityMap
     from mjws.kinematics.robot import Robot
 
-__all__ = ["plot_dexterity", "section"]
+__all__ = ["FILES", "plot_dexterity", "section"]
+
+FILES = ("dexterity_index.png", "dexterity_manipulability.png", "dexterity_condition.png")  # what plot_dexterity writes
 
 
 def section(m: DexterityMap, values: ArrayF) -> tuple[ArrayF, tuple[float, float, float, float]]:

@@ -21,6 +21,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+from mjws.core.io import input_problem
 from mjws.core.limits import MAX_EXTENDS_DEPTH, MAX_SPEC_BYTES
 from mjws.core.units import to_si
 from mjws.errors import SpecError
@@ -49,8 +50,9 @@ def read_spec(path: str | Path) -> Robot:
 
 
 def _load_file(path: Path, chain: tuple[Path, ...]) -> Robot:
-    if not path.is_file():
-        raise SpecError("no such file", path=path)
+    why = input_problem(path)  # a FIFO or a device would block open() or never end
+    if why is not None:
+        raise SpecError(why, path=path)
     resolved = path.resolve()
     if resolved in chain:
         raise SpecError("'extends' forms a cycle", path=path, key="extends")

@@ -8,14 +8,16 @@ mounting frame), the data-sheet drawings ``envelope_{side,top}.{png,svg,pdf}``, 
 the envelope, the drawing's dimensions and the map's metrics) and ``crosscheck.json``; ``DIR/report.md``
 gathers it all with the DH tables, the vendors' claims beside the computed values and the paper's
 errata. Every file is written atomically. Without OpenGL the renders are skipped with a
-one-line reason and everything else is written.
+one-line reason and everything else is written. Every output is checked before any work, and a
+folder or report that holds what mjws did not write is refused unless ``force``
+(:mod:`mjws.study.outputs`: manifests, stale temporary folders, permissions).
 """
 
 from __future__ import annotations
 
+import errno
 import shutil
 import sys
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -30,6 +32,7 @@ from mjws.dexterity.map import DexterityMap
 from mjws.dexterity.sampling import dexterity_map
 from mjws.errors import ArgumentError, RenderError
 from mjws.formats.crosscheck import CrosscheckReport, crosscheck
+from mjws.formats.inputs import robot_inputs
 from mjws.formats.load import load_robot
 from mjws.formats.mjcf import compile_model
 from mjws.kinematics.robot import Robot
@@ -39,6 +42,7 @@ from mjws.pictures.dexterity_render import render_dexterity
 from mjws.pictures.plots import plot_frame_comparison, plot_section, plot_views
 from mjws.pictures.render import animation_name, render_animation, render_views
 from mjws.spec.catalog import list_robots
+from mjws.study import outputs
 from mjws.study.claims import CLAIMS, PAPER_FRAME
 from mjws.study.report import format_report
 from mjws.workspace.envelope import Envelope
@@ -89,6 +93,7 @@ def run_study(
     dexterity: bool = True,
     dexterity_samples: int | None = None,
     warn: Callable[[str], None] | None = None,
+    force: bool = False,
 ) -> StudyResult:
     """Runs the study for ``robots`` (default: every bundled robot) into ``out_dir``.
 
@@ -104,36 +109,58 @@ def run_study(
         dexterity: Also build the dexterity map (default settings) and draw it.
         dexterity_samples: Its samples; ``None``: until converged.
         warn: Receives one-line warnings (default: print to stderr).
+        force: Replace robot folders and a ``report.md`` that hold files mjws did not write (deleting them);
+            without it they are refused before any work (:mod:`mjws.study.outputs`).
     """
     warn = warn or (lambda msg: print(f"mjws: warning: {msg}", file=sys.stderr))
     seed = check_seed(seed)
     out = Path(out_dir)
-    loaded = [load_robot(r) for r in (robots or list_robots())]
-    for robot in loaded:  # every spec loaded, built and compiled before any work
-        compile_model(robot)
+    args = list(robots or list_robots())
+    loaded = [load_robot(r) for r in args]
     names = [r.name for r in loaded]
     if len(set(names)) < len(names):
         raise ArgumentError(f"two robots named {sorted(n for n in names if names.count(n) > 1)[0]!r} in one study")
+    outputs.check_out(out, names, [p for r in args for p in robot_inputs(r)], force=force)  # before any work
+    for robot in loaded:  # every spec loaded, built and compiled before any work
+        compile_model(robot)
     out.mkdir(parents=True, exist_ok=True)
+    outputs.clean_stale(out, names, warn)
     results = []
     render_problem: str | None = None
     for robot in loaded:
         final = out / robot.name
         # Written into a temporary sibling, swapped in whole: a killed or concurrent run leaves the
         # old complete folder or the new one, never a mix.
-        folder = Path(tempfile.mkdtemp(dir=out, prefix=f".{robot.name}.new-"))
+        try:
+            folder, lock = outputs.new_folder(out, robot.name)
+        except OSError as exc:
+            raise OSError(exc.errno, f"cannot write {final}: {exc.strerror}") from None
         try:
             result = _run_robot(robot, folder, samples, seed, check_samples, render_size, animation, dots,
                                 dexterity, dexterity_samples, render_problem, warn)  # fmt: skip
+            outputs.seal(folder)
+            outputs.unlock(folder, lock)
+            lock = None
             replace_dir(folder, final)
+        except OSError as exc:  # a full disk: name the user's folder, not the temporary one
+            raise _named(exc, folder, final) from None
         finally:
+            outputs.unlock(folder, lock)
             shutil.rmtree(folder, ignore_errors=True)
         render_problem = result.render_problem
         result.files = [final / p.name for p in result.files]
         results.append(result)
     report_text = format_report(results, samples=samples, seed=seed) + _others(out, names)
-    report = atomic_write_text(out / "report.md", report_text)
+    report = atomic_write_text(out / "report.md", outputs.report_text(report_text))
     return StudyResult(out, results, report)
+
+
+def _named(exc: OSError, folder: Path, final: Path) -> OSError:
+    """``exc`` with the temporary folder's name in its message replaced by the robot folder's."""
+    text = str(exc.strerror if exc.strerror else exc).replace(str(folder), str(final))
+    if exc.filename is not None and str(folder) in str(exc.filename):
+        text = f"{str(exc.filename).replace(str(folder), str(final))}: {text}"
+    return OSError(exc.errno or errno.EIO, text)
 
 
 def _others(out: Path, names: list[str]) -> str:

@@ -21,7 +21,7 @@ from mjws.spec.reader import read_spec
 if TYPE_CHECKING:
     from mjws.kinematics.robot import Robot
 
-__all__ = ["model_readme", "write_model_folder"]
+__all__ = ["model_folder_files", "model_readme", "write_model_folder"]
 
 
 def model_readme(robot: Robot) -> str:
@@ -64,27 +64,40 @@ def _check_loads_back(robot: Robot, spec: Path) -> None:
         raise SpecError("the model folder's copy of the spec does not load back to the same model", path=spec)
 
 
+def _plan(robot: Robot, out: Path) -> dict[str, str | None]:
+    """``{file name: text}`` of what :func:`write_model_folder` writes into ``out`` now (``None``: made later)."""
+    plan: dict[str, str | None] = {f"{robot.name}.xml": None, f"{robot.name}.urdf": None, "scene.xml": None}
+    if robot.path and not (out / f"{robot.name}.toml").exists() and Path(robot.path).suffix == ".toml":
+        plan.update(_spec_chain(Path(robot.path), robot.name))
+    if not (out / "README.md").exists():
+        plan["README.md"] = None
+    if not (out / "CHANGELOG.md").exists():
+        plan["CHANGELOG.md"] = None
+    return plan
+
+
+def model_folder_files(robot: Robot, out_dir: str | Path) -> list[Path]:
+    """The files :func:`write_model_folder` would write into ``out_dir`` now (to check them before writing)."""
+    return [Path(out_dir) / name for name in _plan(robot, Path(out_dir))]
+
+
 def write_model_folder(robot: Robot, out_dir: str | Path) -> list[Path]:
     """Writes ``<name>.xml``, ``<name>.urdf`` and ``scene.xml`` (and, where absent, the spec, a README and a CHANGELOG).
 
     Every file is written atomically; an existing README or CHANGELOG is kept.
     """
     out = Path(out_dir)
-    written = [
-        atomic_write_text(out / f"{robot.name}.xml", build_mjcf(robot)),
-        atomic_write_text(out / f"{robot.name}.urdf", build_urdf(robot)),
-        atomic_write_text(out / "scene.xml", build_scene(robot)),
-    ]
-    if robot.path and not (out / f"{robot.name}.toml").exists() and Path(robot.path).suffix == ".toml":
-        for name, text in _spec_chain(Path(robot.path), robot.name).items():
-            written.append(atomic_write_text(out / name, text))
-        _check_loads_back(robot, out / f"{robot.name}.toml")
-    if not (out / "README.md").exists():
-        written.append(atomic_write_text(out / "README.md", model_readme(robot)))
-    if not (out / "CHANGELOG.md").exists():
-        written.append(
-            atomic_write_text(
-                out / "CHANGELOG.md", f"# {robot.name} changelog\n\n## {date.today().isoformat()}\n- Generated.\n"
-            )
-        )
+    plan = _plan(robot, out)
+    made = {
+        f"{robot.name}.xml": lambda: build_mjcf(robot),
+        f"{robot.name}.urdf": lambda: build_urdf(robot),
+        "scene.xml": lambda: build_scene(robot),
+        "README.md": lambda: model_readme(robot),
+        "CHANGELOG.md": lambda: f"# {robot.name} changelog\n\n## {date.today().isoformat()}\n- Generated.\n",
+    }
+    written = []
+    for name, text in plan.items():
+        written.append(atomic_write_text(out / name, made[name]() if text is None else text))
+        if name == f"{robot.name}.toml":
+            _check_loads_back(robot, out / name)
     return written
