@@ -9,9 +9,12 @@ prints its traceback as well.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
+import signal
 import sys
+import threading
 import traceback
 import warnings
 from collections.abc import Callable, Sequence
@@ -224,7 +227,26 @@ def main(argv: Sequence[str] | None = None) -> int:
                 default_show(message, category, *args, **kwargs)
 
         warnings.showwarning = show
-        return _main(argv)
+        try:
+            return _main(argv)
+        finally:
+            if argv is None:  # the program itself (console script, python -m mjws.cli), not a caller's test
+                _exit_at_interrupt()
+
+
+def _exit_at_interrupt() -> None:
+    """From here on (Python shutting down: Dask, thread pools), Ctrl-C ends the process at once with exit 130 and
+    one line, instead of ``Exception ignored ... KeyboardInterrupt`` and the status of the finished command."""
+
+    def stop(signum: int, frame: object) -> None:
+        with contextlib.suppress(Exception):
+            sys.stdout.flush()
+        with contextlib.suppress(Exception):
+            print("mjws: interrupted", file=sys.stderr, flush=True)
+        os._exit(130)
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, stop)
 
 
 def _main(argv: Sequence[str] | None) -> int:

@@ -122,16 +122,15 @@ def _client(scheduler: str | None) -> Iterator[Any]:
     if scheduler is None:
         yield None
         return
-    from mjws.jit.cluster import connect
+    from mjws.jit.cluster import connect, shutdown
 
     client = connect(scheduler)
     try:
         yield client
-    finally:
-        cluster = client.cluster if scheduler.startswith("local:") else None
-        client.close()
-        if cluster is not None:
-            cluster.close()
+    except BaseException:  # Ctrl-C or an error: closed without Dask's own tracebacks and log lines
+        shutdown(client, quiet=True)
+        raise
+    shutdown(client)
 
 
 def cmd_workspace(args: argparse.Namespace) -> int:

@@ -9,27 +9,108 @@ the result is bit-identical to a single-process run whatever the number of worke
 chunk lost with its worker is simply recomputed by Dask. The stopping rules run on the client.
 
 ``connect("local:N")`` starts a :class:`distributed.LocalCluster` of N single-threaded worker
-processes; any other string is a scheduler address (``tcp://host:8786``).
+processes (which ignore Ctrl-C: the client stops them); any other string is a scheduler address
+(``tcp://host:8786``, ``tls://…``, ``ws://…``, ``wss://…``, or ``host:port``), checked before any
+connection. Nothing waits forever on a silent scheduler: the handshake has
+:func:`connect_timeout` seconds (``$MJWS_DASK_CONNECT_TIMEOUT``, default 10) and each call waits at most
+:func:`result_timeout` seconds (``$MJWS_DASK_RESULT_TIMEOUT``, default 300: a worker's first chunk may
+compile the kernel) for its next result; then one line says so.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import contextlib
+import logging
+import os
+import signal
+import threading
+import warnings
+from collections.abc import Callable, Iterator
 from typing import Any, TypeVar
 
 from mjws.errors import ArgumentError
 
-__all__ = ["CHUNK", "call_size", "chunks", "connect", "map_chunks", "workers"]
+__all__ = ["CHUNK", "call_size", "chunks", "connect", "connect_timeout", "dask_setup", "map_chunks", "result_timeout",
+           "shutdown", "workers"]  # fmt: skip
 
 T = TypeVar("T")
 
 # Samples per task: ~0.45 s of a single-threaded worker's WAM kernel, against 35–50 ms of a task's own cost (fresh
 # accumulators, and sending a grid of a few MB back to the client; benchmarks/scale.py).
 CHUNK = 1 << 24
+SCHEMES = ("tcp", "tls", "ws", "wss")
+
+
+def _seconds(var: str, default: float) -> float:
+    text = os.environ.get(var, "").strip()
+    if not text:
+        return default
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not 0 < value <= 86_400:
+        raise ArgumentError(f"{var} must be a number of seconds in (0, 86400], got {text!r}")
+    return value
+
+
+def connect_timeout() -> float:
+    """Seconds the scheduler has to answer the handshake (``$MJWS_DASK_CONNECT_TIMEOUT``, default 10)."""
+    return _seconds("MJWS_DASK_CONNECT_TIMEOUT", 10.0)
+
+
+def result_timeout() -> float:
+    """Seconds a call waits for its next result (``$MJWS_DASK_RESULT_TIMEOUT``, default 300)."""
+    return _seconds("MJWS_DASK_RESULT_TIMEOUT", 300.0)
+
+
+def _address(scheduler: str) -> str:
+    """``scheduler`` checked as a Dask address (a supported scheme, a host, a port in 1…65535), or one line."""
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    hint = "give tcp://HOST:PORT (or tls://, ws://, wss://, HOST:PORT) or local:N"
+    if not scheduler.isprintable() or any(c.isspace() for c in scheduler):
+        raise ArgumentError(f"--scheduler {scheduler!r}: not an address; {hint}")
+    try:
+        scheme, location = parse_address(scheduler, strict=False)
+        host, port = parse_host_port(location)
+    except (ValueError, TypeError) as exc:
+        raise ArgumentError(f"--scheduler {scheduler}: not an address ({str(exc).splitlines()[0]}); {hint}") from None
+    if scheme not in SCHEMES:
+        raise ArgumentError(f"--scheduler {scheduler}: the {scheme}:// protocol is not supported by mjws; {hint}")
+    if not host or not isinstance(port, int) or not 1 <= port <= 65535:
+        raise ArgumentError(f"--scheduler {scheduler}: needs a host and a port in 1…65535; {hint}")
+    return scheduler
+
+
+@contextlib.contextmanager
+def _sigint_ignored() -> Iterator[None]:
+    """SIGINT ignored while the local cluster spawns its workers: a process started with SIGINT ignored keeps
+    ignoring it (Python installs no ``KeyboardInterrupt`` handler then), so Ctrl-C reaches this process alone,
+    which stops them; no traceback from every worker. A worker the nanny restarts later ignores it through
+    :func:`dask_setup`."""
+    held = threading.current_thread() is threading.main_thread()
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN) if held else None
+    try:
+        yield
+    finally:
+        if held:
+            signal.signal(signal.SIGINT, old)
+
+
+def dask_setup(worker: object) -> None:
+    """Run by each worker of a local cluster as it starts (Dask's ``preload``): Ctrl-C is the client's to handle."""
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def connect(scheduler: str) -> Any:
-    """A ``dask.distributed.Client`` for ``scheduler`` (``local:N`` or an address)."""
+    """A ``dask.distributed.Client`` for ``scheduler`` (``local:N`` or an address; see the module doc).
+
+    Raises:
+        ArgumentError: No ``distributed``; a bad ``local:N`` or address; no connection, or no handshake
+            within :func:`connect_timeout` seconds.
+    """
     try:
         from distributed import Client, LocalCluster
     except ImportError:
@@ -40,12 +121,54 @@ def connect(scheduler: str) -> Any:
         text = scheduler.removeprefix("local:")
         if not text.isdigit() or not 1 <= int(text) <= 256:
             raise ArgumentError(f"--scheduler local:N needs a worker count N in 1…256, got {scheduler!r}")
-        cluster = LocalCluster(n_workers=int(text), threads_per_worker=1, processes=True, dashboard_address=None)
-        return Client(cluster)
+        client = None
+        try:
+            with _sigint_ignored(), warnings.catch_warnings():
+                # another cluster on Dask's default HTTP port 8787 only moves this one's to a free port
+                warnings.filterwarnings("ignore", message=r"Port \d+ is already in use", category=UserWarning)
+                quiet = {"dashboard_address": None, "silence_logs": logging.ERROR, "preload": [__name__]}
+                cluster = LocalCluster(n_workers=int(text), threads_per_worker=1, processes=True, **quiet)
+                client = Client(cluster)
+        except KeyboardInterrupt:
+            if client is not None:
+                shutdown(client, quiet=True)
+            raise
+        return client
+    address = _address(scheduler)
+    wait = connect_timeout()
+    box: dict[str, Any] = {}
+
+    def start() -> None:  # in a thread of its own: distributed's handshake can wait forever on a silent peer
+        try:
+            box["client"] = Client(address, timeout=f"{wait}s", set_as_default=False)
+        except Exception as exc:  # any failure to connect is the address's or the network's, never mjws's
+            box["error"] = exc
+
+    thread = threading.Thread(target=start, name="mjws-dask-connect", daemon=True)
+    thread.start()
+    thread.join(wait + 2.0)
+    if "client" in box:
+        return box["client"]
+    if thread.is_alive():
+        raise ArgumentError(f"--scheduler {scheduler}: no answer to the handshake within {wait:g} s (is a Dask "
+                            "scheduler listening there? MJWS_DASK_CONNECT_TIMEOUT sets the wait)")  # fmt: skip
+    exc = box.get("error")
+    reason = str(exc).strip().splitlines()[0] if exc is not None and str(exc).strip() else type(exc).__name__
+    raise ArgumentError(f"--scheduler {scheduler}: cannot connect ({reason})")
+
+
+def shutdown(client: Any, *, quiet: bool = False) -> None:
+    """Closes ``client`` and the local cluster it started (if any). ``quiet`` (after Ctrl-C or an error): Dask's
+    own log lines and asyncio's reports about the interrupted calls are silenced first."""
+    if quiet:
+        for name in ("distributed", "asyncio", "tornado"):
+            logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+    cluster = getattr(client, "cluster", None)
     try:
-        return Client(scheduler, timeout="10s")
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise ArgumentError(f"--scheduler {scheduler}: cannot connect ({str(exc).splitlines()[0]})") from None
+        client.close(timeout=connect_timeout())
+    finally:
+        if cluster is not None:
+            cluster.close(timeout=connect_timeout())
 
 
 def chunks(start: int, stop: int, size: int | None = None) -> list[tuple[int, int]]:
@@ -71,8 +194,18 @@ def map_chunks(
     in chunk order. ``shared`` enters the graph once, as the argument of a task that returns it (not scattered:
     scattered data dies with its worker and cannot be recomputed, and a broadcast to a dying worker can wait
     forever), so a lost worker's copy is simply recomputed from the graph."""
+    from distributed import wait
+
     futures = [client.submit(_same, x, pure=False) if x is not None else None for x in shared]
     tasks = [client.submit(fn, a, b, *futures, pure=False) for a, b in chunks(start, stop, size)]
+    pending, limit = list(tasks), result_timeout()
+    while pending:  # the next result within the limit, or one line: a cluster with no workers, a silent scheduler
+        try:
+            pending = list(wait(pending, timeout=limit, return_when="FIRST_COMPLETED").not_done)
+        except TimeoutError:
+            waiting = f"{len(pending)} of {len(tasks)} chunks waiting"
+            raise ArgumentError(f"the Dask cluster returned no result for {limit:g} s ({waiting}: does it have "
+                                "workers? MJWS_DASK_RESULT_TIMEOUT sets the wait)") from None  # fmt: skip
     return list(client.gather(tasks))
 
 
