@@ -50,7 +50,7 @@ def test_a_folder_holding_the_users_files_is_refused_unless_forced(tmp_path, spe
     with monkeypatch.context() as m:
         m.setattr(study, "crosscheck", _refuse)
         err = _refused(capsys, ["study", str(spec), "--out", str(out)])
-    assert f"{folder}: holds files mjws did not write (or changed since): metrics.json, my_analysis.txt" in err
+    assert f"{folder}: holds files mjws did not write: my_analysis.txt; move them" in err  # metrics.json is ours
     assert "--force" in err and mine.read_text() == "mine"
     study.run_study([spec], out_dir=out, force=True, **SMALL)
     assert not mine.exists() and outputs.foreign_files(folder) == []
@@ -89,6 +89,23 @@ def test_a_folder_from_before_manifests_is_recognised(tmp_path) -> None:
     (folder / "notes.txt").unlink()
     (folder / "sub").mkdir()
     assert "sub" in outputs.foreign_files(folder)
+
+
+def test_a_sealed_folder_lists_what_mjws_wrote(tmp_path) -> None:
+    folder = tmp_path / "arm"
+    folder.mkdir()
+    (folder / "metrics.json").write_text("{}")
+    (folder / "anything.png").write_text("x")  # whatever the study wrote this time
+    outputs.seal(folder)
+    assert outputs.foreign_files(folder) == []
+    (folder / "metrics.json").write_text('{"a": 1}')  # mjws's output, written again by the next run
+    assert outputs.foreign_files(folder) == []
+    (folder / "link").symlink_to(folder / "metrics.json")
+    (folder / "notes.txt").write_text("mine")
+    assert outputs.foreign_files(folder) == ["link", "notes.txt"]
+    (folder / outputs.MANIFEST).unlink()
+    os.mkfifo(folder / outputs.MANIFEST)  # never opened: all is foreign, and nothing blocks
+    assert outputs.foreign_files(folder) == ["anything.png", "link", "metrics.json", "notes.txt"]
 
 
 def test_every_output_is_checked_before_any_work(tmp_path, spec, no_work, capsys) -> None:

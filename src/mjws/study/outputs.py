@@ -1,12 +1,14 @@
 """The study's output folder: what mjws wrote there, what it may replace, and the folders a killed run left.
 
-mjws recognises its own outputs. Each robot folder it writes holds ``.mjws-manifest.json``: the SHA-256 of
-every file in it. A later study replaces the folder whole only when everything in it is listed there,
-unchanged (or, for a folder written before manifests, when every file has a name the study writes and
-``metrics.json`` is among them); a folder that holds anything else — a file of the user's, an edited
-figure, a sub-folder — is refused before any work, naming what it holds, unless ``force``. ``report.md``
-ends with a line holding the SHA-256 of the text above it; a report without it (other than one of
-mjws's from before that line, which starts with its title) or edited since is refused the same way.
+mjws recognises its own outputs. Each robot folder it writes holds ``.mjws-manifest.json``, listing every
+file in it (with its SHA-256, to check them by). A later study replaces the folder whole only when each
+entry in it is a file listed there (or, for a folder written before manifests, when every file has a name
+the study writes and ``metrics.json`` is among them): a listed figure or JSON file is mjws's output and is
+written again, but a folder that holds anything else — a file of the user's, a sub-folder, a link — is
+refused before any work, naming what it holds, unless ``force``. ``report.md`` ends with a line holding
+the SHA-256 of the text above it: a report without it (other than one of mjws's from before that line,
+which starts with its title), or edited since (a report is a document people annotate), is refused the
+same way.
 
 Each robot's results are written into a temporary sibling ``.<name>.new-*`` (its permissions from the
 umask, not ``mkdtemp``'s ``0700``), locked with ``flock`` while the run lasts, and swapped in whole. A run
@@ -58,7 +60,7 @@ def _sha256(path: Path) -> str:
 
 
 def foreign_files(folder: Path) -> list[str]:
-    """The entries of a robot folder that mjws did not write (or that changed since), sorted."""
+    """The entries of a robot folder that mjws did not write, sorted (see the module doc)."""
     entries = sorted(p.name for p in folder.iterdir() if p.name not in (MANIFEST, LOCK))
     manifest = folder / MANIFEST
     try:
@@ -70,7 +72,7 @@ def foreign_files(folder: Path) -> list[str]:
     except (OSError, ValueError, KeyError, TypeError):  # no manifest: a folder from before them, or not ours
         legacy = "metrics.json" in entries and all(n in STUDY_FILES and _plain(folder / n) for n in entries)
         return [] if legacy else entries
-    return [n for n in entries if not (_plain(folder / n) and listed.get(n) == _sha256(folder / n))]
+    return [n for n in entries if not (_plain(folder / n) and n in listed)]
 
 
 def _plain(path: Path) -> bool:
@@ -119,8 +121,8 @@ def check_out(out: Path, names: Iterable[str], inputs: list[Path], *, force: boo
         check_not_inside(folder, inputs)
         foreign = foreign_files(folder) if folder.is_dir() else []
         if foreign and not force:
-            raise ArgumentError(f"{folder}: holds files mjws did not write (or changed since): {_listing(foreign)}; "
-                                "move them, or pass --force to replace the folder (deleting them)")  # fmt: skip
+            raise ArgumentError(f"{folder}: holds files mjws did not write: {_listing(foreign)}; move them, or "
+                                "pass --force to replace the folder (deleting them)")  # fmt: skip
     report = check_output_file(out / "report.md", inputs=inputs, parent_made=True)
     if report.is_file() and not force and not _report_is_ours(report):
         raise ArgumentError(f"{report}: was not written by mjws study (or was edited since); move it, or pass "
