@@ -9,9 +9,12 @@ prints its traceback as well.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
+import signal
 import sys
+import threading
 import traceback
 import warnings
 from collections.abc import Callable, Sequence
@@ -163,6 +166,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--samples", type=_positive_int, default=None, help="workspace samples (default: until converged)")
     p.add_argument("--seed", type=_seed, default=0)
     p.add_argument("--out", default="renders", metavar="DIR", help="output folder (renders/)")
+    p.add_argument(
+        "--force", action="store_true", help="replace robot folders and a report.md holding files mjws did not write"
+    )
     p.set_defaults(func=commands.cmd_study)
     p = add("dexterity", "the reachability map: orientations reached per cell, dexterous volume")
     p.add_argument("robot", metavar="ROBOT|SPEC")
@@ -221,7 +227,26 @@ def main(argv: Sequence[str] | None = None) -> int:
                 default_show(message, category, *args, **kwargs)
 
         warnings.showwarning = show
-        return _main(argv)
+        try:
+            return _main(argv)
+        finally:
+            if argv is None:  # the program itself (console script, python -m mjws.cli), not a caller's test
+                _exit_at_interrupt()
+
+
+def _exit_at_interrupt() -> None:
+    """From here on (Python shutting down: Dask, thread pools), Ctrl-C ends the process at once with exit 130 and
+    one line, instead of ``Exception ignored ... KeyboardInterrupt`` and the status of the finished command."""
+
+    def stop(signum: int, frame: object) -> None:
+        with contextlib.suppress(Exception):
+            sys.stdout.flush()
+        with contextlib.suppress(Exception):
+            print("mjws: interrupted", file=sys.stderr, flush=True)
+        os._exit(130)
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, stop)
 
 
 def _main(argv: Sequence[str] | None) -> int:
