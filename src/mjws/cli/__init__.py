@@ -1,4 +1,5 @@
-"""The ``mjws`` command line: :mod:`~mjws.cli.app` parses and prints, :mod:`~mjws.cli.commands` calls the library.
+"""The ``mjws`` command line: :mod:`~mjws.cli.app` parses and prints, :mod:`~mjws.cli.commands` calls the library,
+:mod:`~mjws.cli.checks` checks every output path and input file before any work.
 
 :mod:`~mjws.cli.place` holds ``mjws place`` and ``mjws reach --scene --base``.
 

@@ -10,14 +10,16 @@ gathers it all with the DH tables, the vendors' claims beside the computed value
 errata. With task poses (``tasks=``, ``mjws study --tasks``) each arm is also placed for them in the cell
 (``placement.json``, ``placement_map.png``, ``placement_render.png``, ``placement.mp4``; the report's
 placement section). Every file is written atomically. Without OpenGL the renders are skipped with a
-one-line reason and everything else is written.
+one-line reason and everything else is written. Every output is checked before any work, and a
+folder or report that holds what mjws did not write is refused unless ``force``
+(:mod:`mjws.study.outputs`: manifests, stale temporary folders, permissions).
 """
 
 from __future__ import annotations
 
+import errno
 import shutil
 import sys
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -32,6 +34,7 @@ from mjws.dexterity.map import DexterityMap
 from mjws.dexterity.sampling import dexterity_map
 from mjws.errors import ArgumentError, RenderError
 from mjws.formats.crosscheck import CrosscheckReport, crosscheck
+from mjws.formats.inputs import robot_inputs
 from mjws.formats.load import load_robot
 from mjws.formats.mjcf import compile_model
 from mjws.kinematics.robot import Robot
@@ -45,6 +48,7 @@ from mjws.placement.result import Placement
 from mjws.placement.search import place_base
 from mjws.placement.tasks import Tasks, as_tasks
 from mjws.spec.catalog import list_robots
+from mjws.study import outputs
 from mjws.study.claims import CLAIMS, PAPER_FRAME
 from mjws.study.report import format_report
 from mjws.workspace.envelope import Envelope
@@ -99,6 +103,7 @@ def run_study(
     scene: Cell | str | Path | None = None,
     z: float = 0.0,
     warn: Callable[[str], None] | None = None,
+    force: bool = False,
 ) -> StudyResult:
     """Runs the study for ``robots`` (default: every bundled robot) into ``out_dir``.
 
@@ -118,39 +123,61 @@ def run_study(
         scene: The cell of the tasks (an MJCF file; default: the floor plane).
         z: Height of the mount in the cell [m].
         warn: Receives one-line warnings (default: print to stderr).
+        force: Replace robot folders and a ``report.md`` that hold files mjws did not write (deleting them);
+            without it they are refused before any work (:mod:`mjws.study.outputs`).
     """
     warn = warn or (lambda msg: print(f"mjws: warning: {msg}", file=sys.stderr))
     seed = check_seed(seed)
     out = Path(out_dir)
-    loaded = [load_robot(r) for r in (robots or list_robots())]
+    args = list(robots or list_robots())
+    loaded = [load_robot(r) for r in args]
     placing = None if tasks is None else (as_tasks(tasks), scene if isinstance(scene, Cell) else load_cell(scene))
-    for robot in loaded:  # every spec loaded, built and compiled before any work
-        compile_model(robot)
     names = [r.name for r in loaded]
     if len(set(names)) < len(names):
         raise ArgumentError(f"two robots named {sorted(n for n in names if names.count(n) > 1)[0]!r} in one study")
+    outputs.check_out(out, names, [p for r in args for p in robot_inputs(r)], force=force)  # before any work
+    for robot in loaded:  # every spec loaded, built and compiled before any work
+        compile_model(robot)
     out.mkdir(parents=True, exist_ok=True)
+    outputs.clean_stale(out, names, warn)
     results = []
     render_problem: str | None = None
     for robot in loaded:
         final = out / robot.name
         # Written into a temporary sibling, swapped in whole: a killed or concurrent run leaves the
         # old complete folder or the new one, never a mix.
-        folder = Path(tempfile.mkdtemp(dir=out, prefix=f".{robot.name}.new-"))
+        try:
+            folder, lock = outputs.new_folder(out, robot.name)
+        except OSError as exc:
+            raise OSError(exc.errno, f"cannot write {final}: {exc.strerror}") from None
         try:
             result = _run_robot(robot, folder, samples, seed, check_samples, render_size, animation, dots,
                                 dexterity or placing is not None, dexterity_samples, render_problem, warn)  # fmt: skip
             if placing is not None and result.dexterity is not None:
                 result.placement = _place(robot, result, placing, z, seed, folder)
+            outputs.seal(folder)
+            outputs.unlock(folder, lock)
+            lock = None
             replace_dir(folder, final)
+        except OSError as exc:  # a full disk: name the user's folder, not the temporary one
+            raise _named(exc, folder, final) from None
         finally:
+            outputs.unlock(folder, lock)
             shutil.rmtree(folder, ignore_errors=True)
         render_problem = result.render_problem
         result.files = [final / p.name for p in result.files]
         results.append(result)
     report_text = format_report(results, samples=samples, seed=seed) + _others(out, names)
-    report = atomic_write_text(out / "report.md", report_text)
+    report = atomic_write_text(out / "report.md", outputs.report_text(report_text))
     return StudyResult(out, results, report)
+
+
+def _named(exc: OSError, folder: Path, final: Path) -> OSError:
+    """``exc`` with the temporary folder's name in its message replaced by the robot folder's."""
+    text = str(exc.strerror if exc.strerror else exc).replace(str(folder), str(final))
+    if exc.filename is not None and str(folder) in str(exc.filename):
+        text = f"{str(exc.filename).replace(str(folder), str(final))}: {text}"
+    return OSError(exc.errno or errno.EIO, text)
 
 
 def _others(out: Path, names: list[str]) -> str:
