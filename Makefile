@@ -19,6 +19,8 @@ $(STAMP): pyproject.toml
 
 study: $(STAMP)
 	$(BIN)/mjws study --out renders
+	$(BIN)/mjws place ur5e examples/cell/tasks.csv --scene examples/cell/cell.xml --z 0.75 \
+		--region -0.35 0.45 -0.55 0.55 --plots renders/placement -o renders/placement/placement.json || test $$? -eq 1
 
 test: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks examples
