@@ -154,10 +154,10 @@ def test_save_load_and_index_at(tmp_path) -> None:
     assert back.metrics() == {**m.metrics(), "seconds": back.seconds, "samples_per_s": back.metrics()["samples_per_s"]}
     T = robot.fk(robot.home)
     v = np.floor((T[:3, 3] - np.asarray(m.grid_origin_m)) / m.voxel_m).astype(int)
-    assert back.index_at(T)[0] == m.index()[tuple(v)] > 0
+    assert float(back.index_at(T)) == m.index()[tuple(v)] > 0
     far = np.eye(4)
     far[0, 3] = 10.0
-    assert back.index_at(far)[0] == 0.0 and not back.reached(far)[0]
+    assert float(back.index_at(far)) == 0.0 and not back.reached(far)
 
 
 @pytest.mark.parametrize(

@@ -228,10 +228,10 @@ def cmd_reach(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot)
     rows = load_poses(args.poses)
     dmap = DexterityMap.load(args.map) if args.map else None
-    if dmap is not None and dmap.robot != robot.name:
-        raise ArgumentError(f"{args.map}: a map of {dmap.robot!r}, not of {robot.name!r}")
     if dmap is not None and dmap.frame is not None:
         raise ArgumentError(f"{args.map}: a map of DH frame {dmap.frame}, not of the tool (mjws dexterity --frame)")
+    if dmap is not None:
+        dmap.check_robot(robot, args.map)  # its kinematics, not its name
     T = poses_to_transforms(rows)
     res = solve_ik(robot, T, pos_tol=args.pos_tol / 1000.0, rot_tol=math.radians(args.rot_tol))
     index = dmap.index_at(T) if dmap is not None else None

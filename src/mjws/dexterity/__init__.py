@@ -5,6 +5,8 @@ Uses the kinematics, the workspace's grid and continuum lattice, and the fused k
 
 * :mod:`~mjws.dexterity.sampling` — :func:`dexterity_map`: building a map, its stopping rule;
 * :mod:`~mjws.dexterity.map` — :class:`DexterityMap`: the result, ``index_at``, ``reached``, save/load;
+* :mod:`~mjws.dexterity.mapfile` — a map file read with every field checked; whether a map is of a given arm;
+* :mod:`~mjws.dexterity.layout` — where a map's cells are, a function of the robot, voxel and frame;
 * :mod:`~mjws.dexterity.bins` — orientation cells (approach direction × roll);
 * :mod:`~mjws.dexterity.cells` — per-cell accumulators, a partial turn's sectors folded into voxels;
 * :mod:`~mjws.dexterity.kernel` — the fused kernel's source;

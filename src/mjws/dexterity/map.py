@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import math
+import numbers
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -31,14 +32,15 @@ from mjws._types import ArrayF
 from mjws._version import __version__
 from mjws.core.io import atomic_open
 from mjws.dexterity.bins import OrientationBins, orientation_bins
+from mjws.dexterity.mapfile import MAX_MAP_BYTES, check_map_robot, read_map
 from mjws.errors import ArgumentError
+from mjws.kinematics.transforms import check_poses
 
 if TYPE_CHECKING:
-    pass
+    from mjws.kinematics.robot import Robot
 
 __all__ = ["MAX_MAP_BYTES", "DexterityMap"]
 
-MAX_MAP_BYTES = 2 << 30  # all threads' bitsets together
 _OPTIONAL = ("manip_max", "manip_mean", "cond_max", "cond_mean")  # per-cell arrays a map may hold
 
 
@@ -76,6 +78,8 @@ class DexterityMap:
         cond_max, cond_mean: Per cell, the largest and the mean inverse condition number ``σmin/σmax`` of
             ``J̃`` (1: isotropic, 0: singular), over the samples whose stream index is a multiple of
             :data:`mjws.dexterity.sampling.COND_EVERY` (an eigen-solve per sample would cost ~20× the rest).
+        kinematics: The robot's kinematics as a spec (metres, radians; no dynamics), which
+            :meth:`check_robot` compares with the robot the map is used for; ``""`` for a map made by hand.
     """
 
     robot: str
@@ -101,6 +105,7 @@ class DexterityMap:
     cond_max: ArrayF | None = None
     cond_mean: ArrayF | None = None
     frame: int | None = None
+    kinematics: str = ""
 
     @property
     def partition(self) -> OrientationBins:
@@ -173,13 +178,16 @@ class DexterityMap:
         return np.where(inside, flat, -1), z, x
 
     def index_at(self, T: npt.ArrayLike) -> ArrayF:
-        """The reachability index of the cell holding each pose ``T`` ``(4, 4)`` or ``(N, 4, 4)`` (0 outside)."""
-        v, _, _ = self._cells(np.asarray(T, dtype=np.float64).reshape(-1, 4, 4))
+        """The reachability index of the cell holding each pose ``T`` ``(N, 4, 4)`` (0 outside): ``(N,)``;
+        for one ``(4, 4)`` pose, a 0-d array (a scalar, like :meth:`Robot.fk`'s one pose)."""
+        Ts, single = check_poses(T)
+        v, _, _ = self._cells(Ts)
         idx = self.index().reshape(-1)
-        return np.where(v >= 0, idx[np.maximum(v, 0)], 0.0)
+        out = np.where(v >= 0, idx[np.maximum(v, 0)], 0.0)
+        return out.reshape(()) if single else out
 
     def reached(self, T: npt.ArrayLike, margin: float = 0.75) -> npt.NDArray[np.bool_]:
-        """Whether the map holds each pose's (cell, direction, roll).
+        """Whether the map holds each pose's (cell, direction, roll): ``(N,)`` for ``(N, 4, 4)`` poses, 0-d for one.
 
         With ``margin`` > 0 (in voxels, default 0.75) a pose counts as reached only when the cells of the
         pose moved by ``margin`` voxels along ±x, ±y and ±z all hold its orientation too: a pose near the
@@ -187,10 +195,12 @@ class DexterityMap:
         poses (README) this halves the false positives for a small loss of true ones; ``margin=0`` asks
         the pose's own cell alone.
         """
-        Ts = np.asarray(T, dtype=np.float64).reshape(-1, 4, 4)
+        if isinstance(margin, bool) or not isinstance(margin, numbers.Real) or not 0 <= margin <= 100:
+            raise ArgumentError(f"margin must be a number of voxels in [0, 100], got {margin!r}")
+        Ts, single = check_poses(T)
         shifts = [np.zeros(3)]
         if margin > 0:
-            shifts += list(np.vstack([np.eye(3), -np.eye(3)]) * (margin * self.voxel_m))
+            shifts += list(np.vstack([np.eye(3), -np.eye(3)]) * (float(margin) * self.voxel_m))
         out = np.ones(len(Ts), dtype=bool)
         c = None
         for d in shifts:
@@ -201,7 +211,14 @@ class DexterityMap:
                 c = self.partition.cells_of(z, x)
             words = self.bits[np.maximum(v, 0), c >> 6]
             out &= (v >= 0) & (((words >> (c & 63).astype(np.uint64)) & np.uint64(1)) == 1)
-        return out
+        return out.reshape(()) if single else out
+
+    def check_robot(self, robot: Robot, label: str = "the map") -> None:
+        """Raises :class:`ArgumentError` unless this is a map of ``robot``'s kinematics (its rows, base, tool
+        and limits; its name may differ): see :func:`mjws.dexterity.mapfile.check_map_robot`."""
+        if not self.kinematics:
+            raise ArgumentError(f"{label}: the map does not record its robot's kinematics; make it with mjws dexterity")
+        check_map_robot(self.kinematics, self.robot, self.frame, robot, label)
 
     def metrics(self) -> dict[str, Any]:
         """The JSON summary."""
@@ -230,24 +247,25 @@ class DexterityMap:
         }
 
     def save(self, path: str | Path) -> None:
-        """Writes the map and its metadata (grid, bins, the spec, the mjws version) to ``.npz``, atomically."""
+        """Writes the map and its metadata (grid, bins, the spec and kinematics, the mjws version) to ``.npz``,
+        atomically."""
         meta = {**self.metrics(), "grid_origin_m": list(self.grid_origin_m), "shape": list(self.shape),
-                "asked": self.asked, "spec": self.spec, "mjws": __version__, "axis": list(self.axis)}  # fmt: skip
+                "asked": self.asked, "spec": self.spec, "mjws": __version__, "axis": list(self.axis),
+                "kinematics": self.kinematics}  # fmt: skip
         with atomic_open(path, "wb") as fh:
             extra = {k: v for k in _OPTIONAL if (v := getattr(self, k)) is not None}
             np.savez_compressed(fh, bits=self.bits, hits=self.hits, meta=np.asarray(json.dumps(meta)), **extra)
 
     @classmethod
-    def load(cls, path: str | Path) -> DexterityMap:
-        """A map written by :meth:`save`."""
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                bits, hits, meta = z["bits"], z["hits"], json.loads(str(z["meta"]))
-                extra = {k: z[k] for k in _OPTIONAL if k in z.files}
-        except (OSError, ValueError, KeyError) as exc:
-            raise ArgumentError(f"{path}: not a dexterity map written by mjws ({exc})") from None
-        return cls(meta["robot"], meta["voxel_m"], tuple(meta["grid_origin_m"]), tuple(meta["shape"]),
-                   meta["directions"], meta["rolls"], meta["asked"], bits, hits, meta["samples"], meta["seed"],
-                   meta["converged"], meta["est_remaining_rel"], meta["seconds"], meta["spec"], meta["symmetry"],
-                   tuple(meta["axis"]), length_m=meta["manipulability_length_m"], frame=meta.get("frame"),
-                   **extra)  # fmt: skip
+    def load(cls, path: str | Path, robot: Robot | None = None) -> DexterityMap:
+        """A map written by :meth:`save`, every field checked first (:func:`mjws.dexterity.mapfile.read_map`);
+        with ``robot``, also that it is a map of that robot's kinematics (:meth:`check_robot`).
+
+        Raises:
+            ArgumentError: Not such a map, any field out of place, or a map of another arm (one line, naming
+                the file and the field).
+        """
+        m = cls(**read_map(path))
+        if robot is not None:
+            m.check_robot(robot, str(path))
+        return m

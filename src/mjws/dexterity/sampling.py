@@ -20,13 +20,13 @@ from mjws.dexterity.bins import orientation_bins
 from mjws.dexterity.cells import Cells as _Cells
 from mjws.dexterity.cells import sectors_to_voxels
 from mjws.dexterity.kernel import dexterity_source
+from mjws.dexterity.layout import map_layout
 from mjws.dexterity.map import MAX_MAP_BYTES, DexterityMap
+from mjws.dexterity.mapfile import MAX_DIRECTIONS, MAX_ROLLS, kinematics_text, parse_kinematics
 from mjws.errors import ArgumentError
 from mjws.formats.load import as_robot
 from mjws.jit import streams
 from mjws.jit.runtime import num_threads, robot_kernel, run_chunks
-from mjws.workspace.continuum import plan
-from mjws.workspace.grid import grid_geometry
 
 if TYPE_CHECKING:
     from mjws.kinematics.robot import Robot
@@ -72,8 +72,8 @@ def dexterity_map(
             (:mod:`mjws.jit.cluster`); the map is bit-identical to a local run.
     """
     robot = as_robot(robot)
-    directions = check_int(directions, "directions", low=1, high=100_000)
-    rolls = check_int(rolls, "rolls", low=1, high=3600)
+    directions = check_int(directions, "directions", low=1, high=MAX_DIRECTIONS)
+    rolls = check_int(rolls, "rolls", low=1, high=MAX_ROLLS)
     samples = None if samples is None else check_count(samples, "samples")
     seed = check_seed(seed)
     voxel = check_positive(voxel, "voxel", unit="length in metres")
@@ -82,16 +82,11 @@ def dexterity_map(
         raise ArgumentError(f"tol must be in (0, 1), got {tol!r}")
     robot.check_frame(frame)
     t0 = time.perf_counter()
-    geo = grid_geometry(robot, voxel)
-    sweep = plan(robot, frame, geo)
-    layout = {"revolution": "rings", "sweep-revolute": "sectors"}.get(sweep.method, "voxels")
-    if layout != "voxels":  # (ρ, ζ) rings about joint 1's axis (and, for a partial turn, azimuth sectors)
-        nrho = math.ceil((robot.reach_bound() + float(np.linalg.norm(robot.base[:3, 3] - sweep.axis[:3]))) / voxel) + 1
-        nsec = max(8, math.ceil(math.pi * nrho)) if layout == "sectors" else 1  # arcs of ≤ 2 voxels at the rim
-        shape = (nsec, nrho, 2 * nrho)
-        origin = np.array([0.0, 0.0, -nrho * voxel])
-    else:
-        shape, origin = geo.shape, geo.origin
+    kinematics = kinematics_text(robot)
+    # The cells from the robot as the map records it (its kinematics, read back), so that a map read
+    # from a file is checked against exactly the same numbers (mjws.dexterity.mapfile).
+    lay = map_layout(parse_kinematics(kinematics), voxel, frame)
+    layout, shape, origin, geo = lay.kind, lay.shape, lay.origin, lay.geo
     size = shape[0] * shape[1] * shape[2]
     part = orientation_bins(int(directions), int(rolls))
     nw = (part.cells + 63) // 64
@@ -108,7 +103,7 @@ def dexterity_map(
     acc = [_Cells(size, nw) for _ in range(threads)]
     lo, hi = robot.limits.T
     args = (np.uint64(streams.splitmix_key(seed)), np.ascontiguousarray(lo), np.ascontiguousarray(hi - lo), origin,
-            1.0 / voxel, *shape, nw, part.bands, part.counts, part.offsets, part.rolls, sweep.axis,
+            1.0 / voxel, *shape, nw, part.bands, part.counts, part.offsets, part.rolls, lay.axis,
             1.0 / robot.reach_bound())  # fmt: skip
     kernel = _kernel(robot, kind, frame, layout)
     drawn = 0
@@ -154,8 +149,8 @@ def dexterity_map(
         total.merge(c)
     if layout == "sectors":
         j1 = robot.joints[robot.free[0]]
-        total = sectors_to_voxels(total, shape, voxel, geo, sweep.axis, j1.limits, j1.direction)
-        shape, origin = geo.shape, geo.origin
+        total = sectors_to_voxels(total, shape, voxel, geo, lay.axis, j1.limits, j1.direction)
+        shape, origin = lay.map_shape, lay.map_origin
     return DexterityMap(
         robot=robot.name,
         voxel_m=float(voxel),
@@ -172,14 +167,15 @@ def dexterity_map(
         growth_rel=growth,
         seconds=time.perf_counter() - t0,
         spec=Path(robot.path).read_text(encoding="utf-8") if robot.path and Path(robot.path).suffix == ".toml" else "",
-        symmetry={"rings": "revolution", "sectors": "sector", "voxels": "none"}[layout],
-        axis=tuple(float(v) for v in sweep.axis) if layout != "voxels" else (),
+        symmetry=lay.symmetry,
+        axis=lay.map_axis,
         manip_max=total.wmax.reshape(shape),
         manip_mean=_mean(total.wsum, total.hits).reshape(shape),
         length_m=robot.reach_bound(),
         cond_max=total.kmax.reshape(shape),
         cond_mean=_mean(total.ksum, total.kcnt).reshape(shape),
         frame=frame,
+        kinematics=kinematics,
     )
 
 

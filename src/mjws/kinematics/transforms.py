@@ -11,8 +11,10 @@ import numpy as np
 import numpy.typing as npt
 
 from mjws._types import ArrayF
+from mjws.errors import ArgumentError, ArgumentTypeError
 
 __all__ = [
+    "check_poses",
     "matrix_to_quat",
     "matrix_to_rpy",
     "quat_to_matrix",
@@ -158,3 +160,39 @@ def rotation_angle_between(Ra: npt.ArrayLike, Rb: npt.ArrayLike) -> ArrayF:
     skew = np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], axis=-1)
     large = np.arctan2(0.5 * np.linalg.norm(skew, axis=-1), 0.5 * (np.trace(R, axis1=-2, axis2=-1) - 1.0))
     return np.where(small < np.pi / 2, small, large)
+
+
+def check_poses(T: npt.ArrayLike, name: str = "T") -> tuple[ArrayF, bool]:
+    """``T`` as ``(N, 4, 4)`` float64 poses, and whether it was one ``(4, 4)`` pose (the caller then drops
+    the batch axis of its answer: one pose in, one answer out, as :meth:`Robot.fk` does).
+
+    Raises:
+        ArgumentTypeError: Not an array of numbers (complex ones included).
+        ArgumentError: Not ``(4, 4)`` or ``(N, 4, 4)``; not finite; a rotation part not orthonormal
+            (within 1e-6) or a last row not ``[0, 0, 0, 1]``.
+    """
+    try:
+        raw = np.asarray(T)
+        if raw.dtype.kind == "c":
+            raise TypeError
+        a = raw.astype(np.float64)
+    except (TypeError, ValueError):
+        raise ArgumentTypeError(f"{name} must be an array of real numbers, got {type(T).__name__}") from None
+    if a.ndim not in (2, 3) or a.shape[-2:] != (4, 4):
+        raise ArgumentError(f"{name} must be a (4, 4) pose or (N, 4, 4) poses, got shape {a.shape}")
+    single = a.ndim == 2
+    a = a.reshape(-1, 4, 4)
+    if a.size and not np.isfinite(a).all():
+        n = int(np.argmax(~np.isfinite(a).all(axis=(1, 2))))
+        raise ArgumentError(f"{name} must be finite; pose {n} is not" if not single else f"{name} must be finite")
+    R = a[:, :3, :3]
+    if a.size and (
+        np.abs(R @ np.swapaxes(R, 1, 2) - np.eye(3)).max() > 1e-6
+        or np.linalg.det(R).min() < 0
+        or np.abs(a[:, 3] - [0.0, 0.0, 0.0, 1.0]).max() > 0
+    ):
+        raise ArgumentError(
+            f"{name}'s rotation part must be a rotation (orthonormal within 1e-6, determinant +1) and its last "
+            "row [0, 0, 0, 1]"
+        )
+    return a, single
