@@ -9,6 +9,7 @@ the declared shape and dtype, the size is held to a stated bound, and only then 
 from __future__ import annotations
 
 import math
+import tokenize
 import zipfile
 from collections.abc import Callable
 from contextlib import AbstractContextManager
@@ -21,8 +22,10 @@ from mjws.errors import ArgumentError
 
 __all__ = ["READ_ERRORS", "read_npy", "real_kind"]
 
-#: What a damaged file raises while numpy or zipfile read it.
-READ_ERRORS = (OSError, ValueError, EOFError, zipfile.BadZipFile, zipfile.LargeZipFile, KeyError, SyntaxError)
+#: What a damaged file raises while numpy or zipfile read it (numpy parses the header with ``ast``, whose
+#: tokenizer raises its own error on an unclosed bracket; found by the fuzz tests).
+READ_ERRORS = (OSError, ValueError, EOFError, zipfile.BadZipFile, zipfile.LargeZipFile, KeyError, SyntaxError,
+               TypeError, OverflowError, RecursionError, tokenize.TokenError)  # fmt: skip
 
 Check = Callable[[tuple[int, ...], np.dtype[Any]], None]
 

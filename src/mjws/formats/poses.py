@@ -3,7 +3,9 @@
 Positions in metres in the mounting frame, orientations as unit quaternions in MuJoCo's order
 (w, x, y, z). A quaternion whose norm is off by more than 1e-6 is refused (not silently
 normalised: a wrong column order usually shows up this way), as are non-finite values, a wrong
-header or shape, and an empty file; the message names the file, the row and the column.
+header or shape, complex or non-numeric values, an empty file and more than :data:`MAX_POSES` rows; the
+message names the file, the row and the column. A ``.npy`` file's header is read first: its shape and
+dtype are checked before any data is read (:func:`mjws.core.arrays.read_npy`).
 """
 
 from __future__ import annotations
@@ -15,12 +17,15 @@ from pathlib import Path
 import numpy as np
 
 from mjws._types import ArrayF
+from mjws.core.arrays import read_npy, real_kind
 from mjws.errors import ArgumentError
 from mjws.kinematics.transforms import quat_to_matrix
 
-__all__ = ["COLUMNS", "load_poses", "poses_to_transforms"]
+__all__ = ["COLUMNS", "MAX_POSES", "MAX_POSITION_M", "load_poses", "poses_to_transforms"]
 
 COLUMNS = ("x", "y", "z", "qw", "qx", "qy", "qz")
+MAX_POSES = 10_000_000  # rows of a pose file (0.56 GB as float64)
+MAX_POSITION_M = 1e6  # |x|, |y|, |z| of a pose [m]: far beyond any arm mjws accepts, far inside float64
 _NORM_TOL = 1e-6
 
 
@@ -29,15 +34,10 @@ def load_poses(path: str | Path) -> ArrayF:
     p = Path(path)
     if not p.is_file():
         raise ArgumentError(f"{p}: no such file")
-    if p.suffix == ".npy":
-        try:
-            rows = np.load(p, allow_pickle=False)
-        except (ValueError, OSError) as exc:
-            raise ArgumentError(f"{p}: not a numpy .npy array ({exc})") from None
-        if rows.ndim != 2 or rows.shape[1] != 7 or not np.issubdtype(rows.dtype, np.number):
-            raise ArgumentError(f"{p}: must be a numeric (N, 7) array of x, y, z, qw, qx, qy, qz; got {rows.shape}")
-        rows = rows.astype(np.float64)
-    elif p.suffix == ".csv":
+    suffix = p.suffix.lower()
+    if suffix == ".npy":
+        rows = _read_npy(p)
+    elif suffix == ".csv":
         rows = _read_csv(p)
     else:
         raise ArgumentError(f"{p}: poses must be a .csv (header x,y,z,qw,qx,qy,qz) or a .npy (N, 7) file")
@@ -47,14 +47,34 @@ def load_poses(path: str | Path) -> ArrayF:
     if bad.any():
         r, c = np.argwhere(bad)[0]
         raise ArgumentError(f"{p}: row {r + 1}, column {COLUMNS[c]}: not a finite number")
-    norms = np.linalg.norm(rows[:, 3:], axis=1)
-    off = np.abs(norms - 1.0) > _NORM_TOL
+    far = np.abs(rows[:, :3]) > MAX_POSITION_M
+    if far.any():
+        r, c = np.argwhere(far)[0]
+        bound = f"beyond the {MAX_POSITION_M:g} m bound on positions"
+        raise ArgumentError(f"{p}: row {r + 1}, column {COLUMNS[c]}: {bound}")
+    with np.errstate(over="ignore"):  # a huge quaternion's norm is inf: refused below, without numpy's warning
+        norms = np.linalg.norm(rows[:, 3:], axis=1)
+    off = ~(np.abs(norms - 1.0) <= _NORM_TOL)
     if off.any():
         r = int(np.argmax(off))
         raise ArgumentError(
             f"{p}: row {r + 1}: quaternion (qw, qx, qy, qz) has norm {norms[r]:.6g}, not 1 (MuJoCo's order: w first)"
         )
     return rows
+
+
+def _read_npy(p: Path) -> ArrayF:
+    def check(shape: tuple[int, ...], dtype: np.dtype) -> None:  # type: ignore[type-arg]
+        if len(shape) != 2 or shape[1] != 7 or not real_kind(dtype):
+            kind = "complex" if dtype.kind == "c" else str(dtype)
+            raise ArgumentError(
+                f"{p}: must be a real-valued (N, 7) array of x, y, z, qw, qx, qy, qz; got {kind} {shape}"
+            )
+        if shape[0] > MAX_POSES:
+            raise ArgumentError(f"{p}: {shape[0]} poses, more than the bound of {MAX_POSES}; split the file")
+
+    rows = read_npy(lambda: p.open("rb"), str(p), max_bytes=MAX_POSES * 7 * 8, check=check)
+    return np.asarray(rows, dtype=np.float64)
 
 
 def _read_csv(p: Path) -> ArrayF:
@@ -68,6 +88,8 @@ def _read_csv(p: Path) -> ArrayF:
             for n, row in enumerate(reader, start=1):
                 if not row:
                     continue
+                if len(out) >= MAX_POSES:
+                    raise ArgumentError(f"{p}: more than the bound of {MAX_POSES} poses; split the file")
                 if len(row) != 7:
                     raise ArgumentError(f"{p}: row {n}: needs 7 values, got {len(row)}")
                 values = []
