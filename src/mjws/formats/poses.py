@@ -13,6 +13,7 @@ from __future__ import annotations
 import csv
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -64,7 +65,7 @@ def load_poses(path: str | Path) -> ArrayF:
 
 
 def _read_npy(p: Path) -> ArrayF:
-    def check(shape: tuple[int, ...], dtype: np.dtype) -> None:  # type: ignore[type-arg]
+    def check(shape: tuple[int, ...], dtype: np.dtype[Any]) -> None:
         if len(shape) != 2 or shape[1] != 7 or not real_kind(dtype):
             kind = "complex" if dtype.kind == "c" else str(dtype)
             raise ArgumentError(
@@ -84,7 +85,7 @@ def _read_csv(p: Path) -> ArrayF:
             header = next(reader, None)
             if header is None or tuple(h.strip() for h in header) != COLUMNS:
                 raise ArgumentError(f"{p}: the header must be {','.join(COLUMNS)}, got {','.join(header or [])!r}")
-            out = []
+            out: list[list[float]] = []
             for n, row in enumerate(reader, start=1):
                 if not row:
                     continue
