@@ -27,7 +27,7 @@ from mjws.formats.mjcf import build_mjcf, write_model_folder
 from mjws.formats.poses import load_poses, poses_to_transforms
 from mjws.kinematics.robot import Robot
 from mjws.spec.catalog import list_robots, models_dir
-from mjws.spec.writer import spec_toml
+from mjws.spec.writer import checked_spec_toml
 from mjws.workspace.sampling import sample_workspace
 
 __all__ = [
@@ -78,7 +78,7 @@ def cmd_dh(args: argparse.Namespace) -> int:
         )
     print(robot.describe())
     if args.output:
-        print(atomic_write_text(args.output, spec_toml(robot)), file=sys.stderr)
+        print(atomic_write_text(args.output, checked_spec_toml(robot, args.output)), file=sys.stderr)
     return 0
 
 

@@ -5,6 +5,7 @@ what:
 
 * :mod:`~mjws.formats.mjcf` — the MuJoCo model, its scene and the model folder (a package of its own);
 * :mod:`~mjws.formats.urdf` — the same model as URDF;
+* :mod:`~mjws.formats.intake` — a URDF or MJCF file read and checked for the extraction (ranges, numbers, loops);
 * :mod:`~mjws.formats.extract` — the exact DH table of a serial chain in a URDF or MJCF file;
 * :mod:`~mjws.formats.load` — :func:`load_robot`: a bundled name, a spec, a URDF or an MJCF file;
 * :mod:`~mjws.formats.crosscheck` — proof that the MJCF and the analytic kinematics agree;

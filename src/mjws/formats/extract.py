@@ -25,6 +25,7 @@ from __future__ import annotations
 import itertools
 import math
 import re
+import warnings
 from pathlib import Path
 from typing import Literal
 
@@ -32,8 +33,18 @@ import mujoco
 import numpy as np
 
 from mjws._types import ArrayF
-from mjws.errors import SpecError
+from mjws.core.limits import MAX_LENGTH_M, MAX_ROWS
+from mjws.errors import MjwsWarning, SpecError
+from mjws.formats.intake import (
+    PLACEHOLDER_MASS,
+    check_constraints,
+    compile_model_file,
+    pass_on,
+    read_model_file,
+    read_model_text,
+)
 from mjws.kinematics.dh_geometry import Line, dh_frames, rows_from_frames
+from mjws.kinematics.joint import LIMIT_ROUNDING_RAD
 from mjws.kinematics.robot import Joint, LinkDynamics, Robot
 from mjws.kinematics.transforms import rotation_angle_between
 
@@ -58,13 +69,7 @@ def robot_from_file(
             loop, a ball or free joint on the chain, a slide without a range — naming the body or joint.
     """
     p = Path(path)
-    if not p.is_file():
-        raise SpecError("no such file", path=p)
-    try:
-        spec = mujoco.MjSpec.from_file(str(p))
-    except ValueError as exc:
-        raise SpecError(f"MuJoCo cannot read it: {_one_line(exc)}", path=p) from None
-    return _extract(spec, p, tip, convention, fallback_name=p.stem)
+    return _extract(*read_model_file(p), p, tip, convention, fallback_name=p.stem)
 
 
 def robot_from_mjcf_text(
@@ -75,35 +80,7 @@ def robot_from_mjcf_text(
     label: str = "<string>",
 ) -> Robot:
     """:func:`robot_from_file` for MJCF text (``label`` names it in errors)."""
-    try:
-        spec = mujoco.MjSpec.from_string(xml)
-    except ValueError as exc:
-        raise SpecError(f"MuJoCo cannot read it: {_one_line(exc)}", path=label) from None
-    return _extract(spec, label, tip, convention, fallback_name="robot")
-
-
-def _one_line(exc: BaseException) -> str:
-    lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
-    return "; ".join(lines).removeprefix("Error: ")
-
-
-def _compile(spec: mujoco.MjSpec, where: str | Path) -> mujoco.MjModel:
-    spec.compiler.fusestatic = False  # URDF's default fuses fixed links, which may be the tip
-    try:
-        return spec.compile()
-    except ValueError as exc:
-        first = exc
-    if spec.meshes:  # mesh files that cannot be read (a ROS package:// path): the kinematics do not need them
-        for g in list(spec.geoms):
-            if g.type == mujoco.mjtGeom.mjGEOM_MESH:
-                spec.delete(g)
-        for m in list(spec.meshes):
-            spec.delete(m)
-        try:
-            return spec.compile()
-        except ValueError:
-            pass
-    raise SpecError(f"MuJoCo cannot compile it: {_one_line(first)}", path=where) from None
+    return _extract(*read_model_text(xml, label), label, tip, convention, fallback_name="robot")
 
 
 def _name(model: mujoco.MjModel, obj: mujoco.mjtObj, i: int, kind: str) -> str:
@@ -157,23 +134,25 @@ def _chain(model: mujoco.MjModel, tip: str | None, where: str | Path) -> tuple[l
     return path_to(end), end, False
 
 
-def _extract(spec: mujoco.MjSpec, where: str | Path, tip: str | None, convention: str, *, fallback_name: str) -> Robot:
+def _extract(
+    spec: mujoco.MjSpec,
+    said: list[str],
+    where: str | Path,
+    tip: str | None,
+    convention: str,
+    *,
+    fallback_name: str,
+) -> Robot:
     if convention not in ("standard", "modified"):
         raise SpecError(f"must be 'standard' or 'modified', got {convention!r}", path=where, key="convention")
-    model = _compile(spec, where)
-    if model.neq:  # a connect or weld closes a loop (URDF cannot even state one: MuJoCo refuses it above)
-        kind = mujoco.mjtEq(int(model.eq_type[0])).name.removeprefix("mjEQ_").lower()
-        objtype = mujoco.mjtObj(int(model.eq_objtype[0]))
-        ends = [mujoco.mj_id2name(model, objtype, int(i)) or "world" for i in (model.eq_obj1id[0], model.eq_obj2id[0])]
-        raise SpecError(
-            f"closed loop: {kind} constraint {_name(model, _OBJ.mjOBJ_EQUALITY, 0, 'equality')!r} between "
-            f"{ends[0]!r} and {ends[1]!r}; mjws reads serial chains only",
-            path=where,
-        )
+    model, placeholders = compile_model_file(spec, where)
     bodies, tip_id, tip_is_site = _chain(model, tip, where)
     joints = [j for b in bodies for j in range(model.body_jntadr[b], model.body_jntadr[b] + model.body_jntnum[b])]
+    check_constraints(model, joints, where)
     if not joints:
         raise SpecError(f"no joint between the world and the tip {tip!r}", path=where, key="tip")
+    if len(joints) > MAX_ROWS:
+        raise SpecError(f"{len(joints)} joints on the chain: more than the bound of {MAX_ROWS} DH rows", path=where)
     for j in joints:
         t = int(model.jnt_type[j])
         if t not in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
@@ -200,39 +179,37 @@ def _extract(spec: mujoco.MjSpec, where: str | Path, tip: str | None, convention
     frames = dh_frames(lines, T_tip, convention)  # type: ignore[arg-type]
     geometry = rows_from_frames(frames, convention)  # type: ignore[arg-type]
     rows = []
-    for j, line, (a, alpha, d, theta) in zip(joints, lines, geometry, strict=True):
+    for k, (j, line, (a, alpha, d, theta)) in enumerate(zip(joints, lines, geometry, strict=True)):
         lim = _limits(model, j, line, where)
         home = min(max(_home(model, j), lim[0]), lim[1])
         continuous = not model.jnt_limited[j] and line.kind == "revolute"
         if continuous:
             home = min(max(home, -math.pi), math.pi)
-        rows.append(
-            Joint(
-                type=line.kind,  # type: ignore[arg-type]
-                a=a,
-                alpha=alpha,
-                d=d if line.kind == "revolute" else 0.0,
-                theta=theta if line.kind == "prismatic" else 0.0,
-                offset=theta if line.kind == "revolute" else d,
-                limits=lim,
-                home=home,
-                continuous=bool(continuous),
-            )
-        )
-    dynamics = _dynamics(model, data, bodies, joints, frames)
+        values = dict(a=a, alpha=alpha, d=d if line.kind == "revolute" else 0.0, offset=theta if line.kind ==
+                      "revolute" else d, theta=theta if line.kind == "prismatic" else 0.0)  # fmt: skip
+        try:
+            rows.append(Joint(type=line.kind, limits=lim, home=home, continuous=bool(continuous), **values))  # type: ignore[arg-type]
+        except SpecError as exc:
+            raise SpecError(f"joint {line.name!r}: {exc.reason}", path=where, joint=k + 1) from None
+    dynamics = _dynamics(model, data, bodies, joints, frames, placeholders, lines, where)
     name = re.sub(r"[^A-Za-z0-9_-]", "_", spec.modelname or "") or re.sub(r"[^A-Za-z0-9_-]", "_", fallback_name)
     tip_name = _name(model, _OBJ.mjOBJ_SITE if tip_is_site else _OBJ.mjOBJ_BODY, tip_id, "body")
-    robot = Robot(
-        name=name or "robot",
-        convention=convention,  # type: ignore[arg-type]
-        joints=tuple(rows),
-        base=frames[0],
-        tool=np.linalg.inv(frames[-1]) @ T_tip,
-        source=f"extracted by mjws from {Path(str(where)).name} (chain to {tip_name!r}, {convention} DH)",
-        path=str(where),
-        dynamics=dynamics,
-    )
+    try:
+        robot = Robot(
+            name=name or "robot",
+            convention=convention,  # type: ignore[arg-type]
+            joints=tuple(rows),
+            base=frames[0],
+            tool=np.linalg.inv(frames[-1]) @ T_tip,
+            source=f"extracted by mjws from {Path(str(where)).name} (chain to {tip_name!r}, {convention} DH)",
+            path=str(where),
+            dynamics=dynamics,
+        )
+        robot.check_extent()  # the spec reader's own checks: what `mjws dh -o` writes, `mjws show` reads
+    except SpecError as exc:
+        raise SpecError(exc.reason, path=where, joint=exc.joint, key=exc.key) from None
     _verify(robot, model, joints, tip_id, tip_is_site, lines, where)
+    pass_on(said, where)  # MuJoCo's warnings, now that nothing was refused
     return robot
 
 
@@ -246,14 +223,24 @@ def _tip_pose(data: mujoco.MjData, tip_id: int, is_site: bool) -> ArrayF:
 
 
 def _limits(model: mujoco.MjModel, j: int, line: Line, where: str | Path) -> tuple[float, float]:
-    if model.jnt_limited[j]:
-        lo, hi = (float(v) for v in model.jnt_range[j])
-        if not lo < hi:
-            raise SpecError(f"joint {line.name!r}: range must be min < max, got [{lo}, {hi}]", path=where)
-        return lo, hi
-    if line.kind == "prismatic":
-        raise SpecError(f"joint {line.name!r}: a slide joint without a range; give it limits", path=where)
-    return -math.pi, math.pi
+    """The joint's range (the file's stated ones are checked to be ranges when it is read: intake.py)."""
+    if not model.jnt_limited[j]:
+        if line.kind == "prismatic":
+            raise SpecError(f"joint {line.name!r}: a slide joint without a range; give it one", path=where)
+        return -math.pi, math.pi
+    lo, hi = (float(v) for v in model.jnt_range[j])
+    bound = (4 * math.pi, "4*pi rad") if line.kind == "revolute" else (MAX_LENGTH_M, f"{MAX_LENGTH_M:g} m")
+    slack = LIMIT_ROUNDING_RAD if line.kind == "revolute" else 0.0
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise SpecError(f"joint {line.name!r}: range [{lo}, {hi}] is not a range (finite, min < max)", path=where)
+    if max(abs(lo), abs(hi)) > bound[0] + slack or hi - lo > bound[0] + slack:
+        unlimited = "; a joint that turns without limits has none (URDF continuous, MJCF no range)"
+        raise SpecError(
+            f"joint {line.name!r}: range [{lo:.6g}, {hi:.6g}] is beyond the {bound[1]} bound"
+            + (f" (two turns, to {slack:g} rad of rounding){unlimited}" if slack else ""),
+            path=where,
+        )
+    return lo, hi
 
 
 def _home(model: mujoco.MjModel, j: int) -> float:
@@ -262,10 +249,18 @@ def _home(model: mujoco.MjModel, j: int) -> float:
 
 
 def _dynamics(
-    model: mujoco.MjModel, data: mujoco.MjData, bodies: list[int], joints: list[int], frames: list[ArrayF]
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    bodies: list[int],
+    joints: list[int],
+    frames: list[ArrayF],
+    placeholders: frozenset[int],
+    lines: list[Line],
+    where: str | Path,
 ) -> tuple[LinkDynamics, ...]:
     """Each row's link: the bodies its joint moves rigidly (the body, and joint-free bodies hanging on it),
-    combined; its mass [kg], centre of mass in DH frame i and inertia about it in frame i's axes."""
+    combined; its mass [kg], centre of mass in DH frame i and inertia about it in frame i's axes. Bodies that
+    MuJoCo compiled with a placeholder mass (intake.py) count as massless, and a warning names them."""
     last_joint_of = {int(model.jnt_bodyid[j]): k for k, j in enumerate(joints)}  # a body's last joint owns it
     groups: list[list[int]] = [[] for _ in joints]
     owner = -1
@@ -282,8 +277,18 @@ def _dynamics(
             c = stack.pop()
             groups[owner].append(c)
             stack += [x for x in children.get(c, []) if x not in on_chain and model.body_jntnum[x] == 0]
+    massless = [_name(model, _OBJ.mjOBJ_BODY, b, "body") for g in groups for b in g if b in placeholders]
+    if massless:
+        warnings.warn(
+            f"{where}: {', '.join(map(repr, massless))} ha{'s' if len(massless) == 1 else 've'} no mass or inertia: "
+            f"MuJoCo compiled {'it' if len(massless) == 1 else 'them'} with a {PLACEHOLDER_MASS:g} kg placeholder for "
+            "the extraction only; the table gives no mass there (the MJCF writer estimates it)",
+            MjwsWarning,
+            stacklevel=4,
+        )
     out = []
-    for k, group in enumerate(groups):
+    for k, all_bodies in enumerate(groups):
+        group = [b for b in all_bodies if b not in placeholders]
         mass = float(sum(model.body_mass[b] for b in group))
         if mass <= 0.0:
             out.append(LinkDynamics())
@@ -300,9 +305,16 @@ def _dynamics(
         inertia_local = F[:3, :3].T @ inertia @ F[:3, :3]
         full = inertia_local[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]
         try:
-            out.append(LinkDynamics(mass=mass, com=tuple(c), inertia=tuple(float(v) for v in full)))  # type: ignore[arg-type]
-        except SpecError:  # a degenerate compiled inertia: keep the mass and centre of mass
-            out.append(LinkDynamics(mass=mass, com=tuple(float(v) for v in c)))  # type: ignore[arg-type]
+            try:
+                out.append(LinkDynamics(mass=mass, com=tuple(c), inertia=tuple(float(v) for v in full)))  # type: ignore[arg-type]
+            except SpecError as exc:  # a degenerate compiled inertia: keep the mass and centre of mass
+                if exc.key != "inertia":
+                    raise
+                out.append(LinkDynamics(mass=mass, com=tuple(float(v) for v in c)))  # type: ignore[arg-type]
+        except SpecError as exc:
+            link = ", ".join(repr(_name(model, _OBJ.mjOBJ_BODY, b, "body")) for b in group)
+            raise SpecError(f"joint {lines[k].name!r} moves {link}: {exc.reason}", path=where, joint=k + 1,
+                            key=exc.key) from None  # fmt: skip
     return tuple(out)
 
 

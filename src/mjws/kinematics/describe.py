@@ -18,9 +18,14 @@ if TYPE_CHECKING:
 __all__ = ["describe"]
 
 
+_NOISE = 1e-12  # [m], [rad]: below it a value is written 0 (an extracted table's rounding, 1e-17, not "6.9e-18")
+
+
 def _fmt_angle(x: float, unit: str) -> str:
-    """An angle in ``unit``; radians that are multiples of pi/12 are written as such."""
-    if unit == "rad" and x != 0.0:
+    """An angle in ``unit``; radians that are multiples of pi/12 are written as such (0 as 0, not ``0*pi``)."""
+    if abs(x) < _NOISE:
+        return "0"
+    if unit == "rad":
         k = x / math.pi * 12.0
         if abs(k - round(k)) < 1e-12:
             num, den = round(k), 12
@@ -36,7 +41,7 @@ def describe(robot: Robot) -> str:
     lu, au = robot.length_unit, robot.angle_unit
 
     def length(x: float) -> str:
-        return f"{from_si(x, lu):.6g}"
+        return f"{from_si(x if abs(x) >= _NOISE else 0.0, lu) + 0.0:.6g}"
 
     def qval(x: float, jt: str) -> str:
         return _fmt_angle(x, au) if jt == "revolute" else length(x)
@@ -88,7 +93,7 @@ def _pose_text(T: ArrayF, form: str, lu: str, au: str) -> str:
     def nums(v: ArrayF, unit: str) -> str:
         if unit in ("rad", "deg"):
             return ", ".join(_fmt_angle(float(x), unit) for x in v)
-        return ", ".join(f"{from_si(float(x), unit) + 0.0:.6g}" for x in v)
+        return ", ".join(f"{from_si(float(x) if abs(x) >= _NOISE else 0.0, unit) + 0.0:.6g}" for x in v)
 
     if form == "matrix":
         rows = [[*T[r, :3].round(12), from_si(float(T[r, 3]), lu)] for r in range(3)] + [[0.0, 0.0, 0.0, 1.0]]

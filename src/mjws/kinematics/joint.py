@@ -20,7 +20,11 @@ from mjws.core.limits import (
 )
 from mjws.errors import SpecError
 
-__all__ = ["Joint", "JointType", "LinkDynamics"]
+__all__ = ["LIMIT_ROUNDING_RAD", "Joint", "JointType", "LinkDynamics"]
+
+#: Revolute limits and spans may pass the 4π bounds by this much [rad]: a file's ±2π written to five or
+#: six significant digits (MuJoCo Menagerie's UR10e: ``range="-6.28319 6.28319"``, 7e-6 over each way).
+LIMIT_ROUNDING_RAD = 1e-4
 
 JointType = Literal["revolute", "prismatic", "fixed"]
 
@@ -101,15 +105,19 @@ class Joint:
             return
         lo, hi = self.limits
         if self.type == "revolute":
-            if not (math.isfinite(lo) and math.isfinite(hi)) or max(abs(lo), abs(hi)) > MAX_ANGLE_RAD:
+            if (
+                not (math.isfinite(lo) and math.isfinite(hi))
+                or max(abs(lo), abs(hi)) > MAX_ANGLE_RAD + LIMIT_ROUNDING_RAD
+            ):
                 raise SpecError(
                     f"{list(self.limits)} rad is beyond the 4*pi bound on revolute limits "
+                    f"(to {LIMIT_ROUNDING_RAD:g} rad) "
                     '(an unlimited joint is limits = "continuous")',
                     key="limits",
                 )
-            if hi - lo > MAX_REVOLUTE_SPAN_RAD * (1 + 1e-12):
+            if hi - lo > MAX_REVOLUTE_SPAN_RAD + LIMIT_ROUNDING_RAD:
                 raise SpecError(
-                    f"the range {hi - lo:.6g} rad is wider than two turns (4*pi); "
+                    f"the range {hi - lo:.6g} rad is wider than two turns (4*pi, to {LIMIT_ROUNDING_RAD:g} rad); "
                     'an unlimited joint is limits = "continuous"',
                     key="limits",
                 )

@@ -11,17 +11,23 @@ row it is (its value folded into ``theta`` or ``d``), so the spec needs no ``ext
 from __future__ import annotations
 
 import json
+import tomllib
+from pathlib import Path
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from mjws._version import __version__
+from mjws.errors import SpecError
 from mjws.kinematics.transforms import matrix_to_rpy
+from mjws.spec.reader import parse_spec
 
 if TYPE_CHECKING:
     from mjws._types import ArrayF
     from mjws.kinematics.joint import Joint, LinkDynamics
     from mjws.kinematics.robot import Robot
 
-__all__ = ["spec_toml"]
+__all__ = ["checked_spec_toml", "spec_toml"]
 
 
 def _num(x: float) -> str:
@@ -82,3 +88,20 @@ def spec_toml(robot: Robot) -> str:
     for i, (joint, dyn) in enumerate(zip(robot.joints, robot.dynamics, strict=True)):
         lines += _row(joint, robot.locked.get(i), dyn)
     return "\n".join(lines)
+
+
+def checked_spec_toml(robot: Robot, label: str | Path | None = None) -> str:
+    """:func:`spec_toml`, read back by the spec reader first: a spec that ``mjws show`` (or any reader of it)
+    would refuse is refused here, where it is written (:class:`~mjws.errors.SpecError` naming ``label``).
+
+    The read-back robot must have the same limits and the same tool poses at 16 seeded configurations
+    (1e-12 m and rad: base and tool go through ``rpy``, exact to ~1e-16).
+    """
+    text = spec_toml(robot)
+    back = parse_spec(tomllib.loads(text), path=label)
+    lo, hi = robot.limits.T
+    q = np.random.default_rng(0).uniform(lo, hi, (16, robot.dof))
+    if not (np.array_equal(back.limits, robot.limits) and np.allclose(back.fk_reference(q), robot.fk_reference(q),
+                                                                      rtol=0, atol=1e-12)):  # fmt: skip
+        raise SpecError("the spec written for this robot does not read back to the same kinematics", path=label)
+    return text
