@@ -154,7 +154,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, metavar="FILE", help="mesh file: .stl, .ply, .obj or .glb")
     p.add_argument("--units", choices=("m", "mm"), default="m", help="units of the file's vertices (m)")
     p.add_argument("--samples", type=_positive_int, default=None, help="draw exactly N (default: until converged)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=_seed, default=0)
     p.add_argument("--voxel", type=_positive_float, default=0.02, metavar="M", help="voxel edge in metres (0.02)")
     p.add_argument("--json", action="store_true", help="print the mesh's metrics as JSON")
     p.set_defaults(func=commands.cmd_envelope)
