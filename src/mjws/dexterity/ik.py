@@ -24,6 +24,7 @@ from mjws.core.limits import check_int, check_positive, check_seed
 from mjws.errors import ArgumentError
 from mjws.formats.load import as_robot
 from mjws.jit.streams import random_configurations
+from mjws.kinematics.transforms import check_poses
 
 if TYPE_CHECKING:
     from mjws.kinematics.robot import Robot
@@ -105,19 +106,12 @@ def _errors(robot: Robot, q: ArrayF, target: ArrayF, position_only: bool) -> tup
 
 
 def _check(robot: Robot, T: npt.ArrayLike, pos_tol: float, rot_tol: float, restarts: int, max_iter: int) -> ArrayF:
-    target = np.asarray(T, dtype=np.float64)
-    if target.shape[-2:] != (4, 4) or target.ndim not in (2, 3):
-        raise ArgumentError(f"T must be a (4, 4) pose or (N, 4, 4) poses, got shape {target.shape}")
-    if not np.all(np.isfinite(target)):
-        raise ArgumentError("T must be finite")
-    R = target.reshape(-1, 4, 4)[:, :3, :3]
-    if np.abs(R @ np.swapaxes(R, 1, 2) - np.eye(3)).max() > 1e-6:
-        raise ArgumentError("T's rotation part must be orthonormal (within 1e-6)")
+    target, _ = check_poses(T)
     for name, v in (("pos_tol", pos_tol), ("rot_tol", rot_tol)):
         check_positive(v, name)
     check_int(restarts, "restarts", low=0, high=100_000)
     check_int(max_iter, "max_iter", low=0, high=1_000_000)
-    return target.reshape(-1, 4, 4)
+    return target
 
 
 def solve_ik(
@@ -155,7 +149,15 @@ def solve_ik(
     n = len(target)
     lo, hi = robot.limits.T
     wrap = np.array([robot.joints[i].continuous for i in robot.free])
-    start = np.broadcast_to(robot.home if q0 is None else robot.check_q(q0), (n, robot.dof)).copy()
+    first = robot.home if q0 is None else robot.check_q(q0)
+    if first.ndim == 2 and len(first) != n:
+        raise ArgumentError(
+            f"q0 must have shape ({robot.dof},) or ({n}, {robot.dof}) for {n} targets, got {first.shape}"
+        )
+    if n == 0:  # no targets, no answers (the batch shapes kept)
+        return IKResult(np.zeros((0, robot.dof)), np.zeros(0), np.zeros(0), np.zeros(0, dtype=bool),
+                        np.zeros(0, dtype=np.int64))  # fmt: skip
+    start = np.broadcast_to(first, (n, robot.dof)).copy()
     best_q, best_cost = start.copy(), np.full(n, np.inf)
     best_pos, best_rot = np.full(n, np.inf), np.full(n, np.inf)
     used = np.zeros(n, dtype=np.int64)

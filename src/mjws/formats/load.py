@@ -7,6 +7,7 @@ TOML reader (:mod:`mjws.spec.reader`).
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Literal
 
@@ -36,8 +37,15 @@ def load_robot(
     Raises:
         SpecError: No such robot or file, or the spec (or model file) is invalid.
         ArgumentError: ``tip`` or ``convention`` given for a spec.
+        ArgumentTypeError: ``name_or_path`` neither a string nor a path (``load_robot(123)``).
     """
-    text = str(name_or_path)
+    if not isinstance(name_or_path, (str, os.PathLike)):
+        raise ArgumentTypeError(
+            f"name_or_path must be a bundled robot name or a file path, got {type(name_or_path).__name__}"
+        )
+    text = os.fspath(name_or_path)
+    if not isinstance(text, str):
+        raise ArgumentTypeError(f"name_or_path must be a text path, got {type(text).__name__}")
     if Path(text).suffix.lower() in (".urdf", ".xml"):
         return robot_from_file(text, tip=tip, convention=convention)
     if tip is not None or convention != "standard":
