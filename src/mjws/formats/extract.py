@@ -22,29 +22,31 @@ is executed: MuJoCo parses it as data.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import re
 import warnings
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 import mujoco
 import numpy as np
 
 from mjws._types import ArrayF
-from mjws.core.limits import MAX_LENGTH_M, MAX_ROWS
+from mjws.core.limits import MAX_ROWS
 from mjws.errors import MjwsWarning, SpecError
 from mjws.formats.intake import (
     PLACEHOLDER_MASS,
+    ModelFile,
     check_constraints,
     compile_model_file,
+    joint_range,
     pass_on,
     read_model_file,
     read_model_text,
 )
 from mjws.kinematics.dh_geometry import Line, dh_frames, rows_from_frames
-from mjws.kinematics.joint import LIMIT_ROUNDING_RAD
 from mjws.kinematics.robot import Joint, LinkDynamics, Robot
 from mjws.kinematics.transforms import rotation_angle_between
 
@@ -69,7 +71,7 @@ def robot_from_file(
             loop, a ball or free joint on the chain, a slide without a range — naming the body or joint.
     """
     p = Path(path)
-    return _extract(*read_model_file(p), p, tip, convention, fallback_name=p.stem)
+    return _extract(read_model_file(p), p, tip, convention, fallback_name=p.stem)
 
 
 def robot_from_mjcf_text(
@@ -80,7 +82,7 @@ def robot_from_mjcf_text(
     label: str = "<string>",
 ) -> Robot:
     """:func:`robot_from_file` for MJCF text (``label`` names it in errors)."""
-    return _extract(*read_model_text(xml, label), label, tip, convention, fallback_name="robot")
+    return _extract(read_model_text(xml, label), label, tip, convention, fallback_name="robot")
 
 
 def _name(model: mujoco.MjModel, obj: mujoco.mjtObj, i: int, kind: str) -> str:
@@ -135,8 +137,7 @@ def _chain(model: mujoco.MjModel, tip: str | None, where: str | Path) -> tuple[l
 
 
 def _extract(
-    spec: mujoco.MjSpec,
-    said: list[str],
+    file: ModelFile,
     where: str | Path,
     tip: str | None,
     convention: str,
@@ -145,6 +146,7 @@ def _extract(
 ) -> Robot:
     if convention not in ("standard", "modified"):
         raise SpecError(f"must be 'standard' or 'modified', got {convention!r}", path=where, key="convention")
+    spec = file.spec
     model, placeholders = compile_model_file(spec, where)
     bodies, tip_id, tip_is_site = _chain(model, tip, where)
     joints = [j for b in bodies for j in range(model.body_jntadr[b], model.body_jntadr[b] + model.body_jntnum[b])]
@@ -180,7 +182,7 @@ def _extract(
     geometry = rows_from_frames(frames, convention)  # type: ignore[arg-type]
     rows = []
     for k, (j, line, (a, alpha, d, theta)) in enumerate(zip(joints, lines, geometry, strict=True)):
-        lim = _limits(model, j, line, where)
+        lim = joint_range(model, j, line.name, line.kind, where)
         home = min(max(_home(model, j), lim[0]), lim[1])
         continuous = not model.jnt_limited[j] and line.kind == "revolute"
         if continuous:
@@ -192,6 +194,12 @@ def _extract(
         except SpecError as exc:
             raise SpecError(f"joint {line.name!r}: {exc.reason}", path=where, joint=k + 1) from None
     dynamics = _dynamics(model, data, bodies, joints, frames, placeholders, lines, where)
+    for k, (dyn, line) in enumerate(zip(dynamics, lines, strict=True)):  # a URDF's effort and velocity limits
+        try:
+            rates: dict[str, Any] = file.limits.get(line.name, {})
+            dynamics = (*dynamics[:k], dataclasses.replace(dyn, **rates), *dynamics[k + 1 :])
+        except SpecError as exc:
+            raise SpecError(f"joint {line.name!r}: {exc.reason}", path=where, joint=k + 1, key=exc.key) from None
     name = re.sub(r"[^A-Za-z0-9_-]", "_", spec.modelname or "") or re.sub(r"[^A-Za-z0-9_-]", "_", fallback_name)
     tip_name = _name(model, _OBJ.mjOBJ_SITE if tip_is_site else _OBJ.mjOBJ_BODY, tip_id, "body")
     try:
@@ -209,7 +217,7 @@ def _extract(
     except SpecError as exc:
         raise SpecError(exc.reason, path=where, joint=exc.joint, key=exc.key) from None
     _verify(robot, model, joints, tip_id, tip_is_site, lines, where)
-    pass_on(said, where)  # MuJoCo's warnings, now that nothing was refused
+    pass_on(file.said, where)  # MuJoCo's warnings, now that nothing was refused
     return robot
 
 
@@ -220,27 +228,6 @@ def _tip_pose(data: mujoco.MjData, tip_id: int, is_site: bool) -> ArrayF:
     else:
         T[:3, :3], T[:3, 3] = data.xmat[tip_id].reshape(3, 3), data.xpos[tip_id]
     return T
-
-
-def _limits(model: mujoco.MjModel, j: int, line: Line, where: str | Path) -> tuple[float, float]:
-    """The joint's range (the file's stated ones are checked to be ranges when it is read: intake.py)."""
-    if not model.jnt_limited[j]:
-        if line.kind == "prismatic":
-            raise SpecError(f"joint {line.name!r}: a slide joint without a range; give it one", path=where)
-        return -math.pi, math.pi
-    lo, hi = (float(v) for v in model.jnt_range[j])
-    bound = (4 * math.pi, "4*pi rad") if line.kind == "revolute" else (MAX_LENGTH_M, f"{MAX_LENGTH_M:g} m")
-    slack = LIMIT_ROUNDING_RAD if line.kind == "revolute" else 0.0
-    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-        raise SpecError(f"joint {line.name!r}: range [{lo}, {hi}] is not a range (finite, min < max)", path=where)
-    if max(abs(lo), abs(hi)) > bound[0] + slack or hi - lo > bound[0] + slack:
-        unlimited = "; a joint that turns without limits has none (URDF continuous, MJCF no range)"
-        raise SpecError(
-            f"joint {line.name!r}: range [{lo:.6g}, {hi:.6g}] is beyond the {bound[1]} bound"
-            + (f" (two turns, to {slack:g} rad of rounding){unlimited}" if slack else ""),
-            path=where,
-        )
-    return lo, hi
 
 
 def _home(model: mujoco.MjModel, j: int) -> float:

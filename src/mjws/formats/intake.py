@@ -23,21 +23,26 @@ from __future__ import annotations
 import math
 import warnings
 import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
 from mjws._gl import mujoco_warnings
+from mjws.core.limits import MAX_LENGTH_M
 from mjws.errors import MjwsWarning, SpecError
+from mjws.kinematics.joint import LIMIT_ROUNDING_RAD
 
 __all__ = [
     "MAX_MODEL_BYTES",
     "PLACEHOLDER_MASS",
+    "ModelFile",
     "check_constraints",
     "check_ranges",
     "check_urdf",
     "compile_model_file",
+    "joint_range",
     "name_of",
     "pass_on",
     "read_model_file",
@@ -54,9 +59,24 @@ def one_line(exc: BaseException | str) -> str:
     return "; ".join(lines).removeprefix("Error: ")
 
 
-def read_model_file(path: Path) -> tuple[mujoco.MjSpec, list[str]]:
-    """MuJoCo's spec of a ``.urdf`` or ``.xml`` file (any case), its ranges and URDF numbers checked, and
-    MuJoCo's warnings while parsing it (for :func:`pass_on` once nothing else is refused)."""
+@dataclass
+class ModelFile:
+    """A file read for the extraction.
+
+    Attributes:
+        spec: MuJoCo's spec of it (URDF ranges as the file states them).
+        said: MuJoCo's warnings while parsing it (for :func:`pass_on` once nothing else is refused).
+        limits: ``{joint name: {"effort": N·m or N, "velocity": rad/s or m/s}}`` of a URDF's ``<limit>``
+            (positive values only: 0 is "unknown"); MuJoCo keeps neither.
+    """
+
+    spec: mujoco.MjSpec
+    said: list[str]
+    limits: dict[str, dict[str, float]] = field(default_factory=dict)
+
+
+def read_model_file(path: Path) -> ModelFile:
+    """A ``.urdf`` or ``.xml`` file (any case) read by MuJoCo, its ranges and URDF numbers checked."""
     if not path.is_file():
         raise SpecError("no such file (or not a regular file)", path=path)
     suffix = path.suffix.lower()
@@ -86,16 +106,17 @@ def read_model_file(path: Path) -> tuple[mujoco.MjSpec, list[str]]:
         if suffix == ".urdf":
             raise SpecError(f"not well-formed XML: {one_line(exc)}", path=path) from None
         root = None
+    limits: dict[str, dict[str, float]] = {}
     if root is not None and root.tag == "robot":
-        stated = check_urdf(root, path)
+        stated, limits = check_urdf(root, path)
         for joint in spec.joints:  # as the URDF states them (MuJoCo drops a range it cannot take, or lower alone)
             if joint.name in stated:
                 joint.range, joint.limited = stated[joint.name], mujoco.mjtLimited.mjLIMITED_TRUE
     check_ranges(spec, path)
-    return spec, said
+    return ModelFile(spec, said, limits)
 
 
-def read_model_text(xml: str, label: str) -> tuple[mujoco.MjSpec, list[str]]:
+def read_model_text(xml: str, label: str) -> ModelFile:
     """:func:`read_model_file` for MJCF text (``label`` names it in errors)."""
     with mujoco_warnings() as said:
         try:
@@ -103,7 +124,7 @@ def read_model_text(xml: str, label: str) -> tuple[mujoco.MjSpec, list[str]]:
         except ValueError as exc:
             raise SpecError(f"MuJoCo cannot read it: {one_line(exc)}", path=label) from None
     check_ranges(spec, label)
-    return spec, said
+    return ModelFile(spec, said)
 
 
 def pass_on(said: list[str], where: str | Path) -> None:
@@ -112,14 +133,15 @@ def pass_on(said: list[str], where: str | Path) -> None:
         warnings.warn(f"{where}: MuJoCo: {text}", MjwsWarning, stacklevel=4)
 
 
-def check_urdf(root: ET.Element, path: Path) -> dict[str, tuple[float, float]]:
+def check_urdf(root: ET.Element, path: Path) -> tuple[dict[str, tuple[float, float]], dict[str, dict[str, float]]]:
     """A URDF's joints: stated limits are ranges, origins and axes finite; links' masses finite.
 
     Returns:
         ``{joint name: (lower, upper)}`` of the revolute and prismatic joints that state a range (URDF's
-        defaults: 0 for the one not given).
+        defaults: 0 for the one not given), and their ``<limit>`` efforts and velocities (see :class:`ModelFile`).
     """
     stated: dict[str, tuple[float, float]] = {}
+    rates: dict[str, dict[str, float]] = {}
     for joint in root.findall("joint"):
         where = f"joint {joint.get('name', '?')!r}"
         for tag, attrs in (("origin", ("xyz", "rpy")), ("axis", ("xyz",))):
@@ -130,7 +152,13 @@ def check_urdf(root: ET.Element, path: Path) -> dict[str, tuple[float, float]]:
                 if values is not None and not all(math.isfinite(v) for v in values):
                     raise SpecError(f'{where}: <{tag} {attr}="{text}"> is not finite', path=path)
         limit = joint.find("limit")
-        if joint.get("type") not in ("revolute", "prismatic") or limit is None:
+        if joint.get("type") not in ("revolute", "prismatic", "continuous") or limit is None:
+            continue
+        for key in ("effort", "velocity"):
+            value = _number(limit.get(key, "0"))
+            if value is not None and math.isfinite(value) and value > 0:
+                rates.setdefault(joint.get("name", ""), {})[key] = value
+        if joint.get("type") == "continuous":
             continue
         lower, upper = limit.get("lower"), limit.get("upper")
         if lower is None and upper is None:
@@ -149,7 +177,7 @@ def check_urdf(root: ET.Element, path: Path) -> dict[str, tuple[float, float]]:
         value = _number(text)
         if value is not None and not (math.isfinite(value) and value >= 0):
             raise SpecError(f'link {link.get("name", "?")!r}: <mass value="{text}"> is not a mass', path=path)
-    return stated
+    return stated, rates
 
 
 def _number(text: str) -> float | None:
@@ -227,6 +255,28 @@ def _joints_between(model: mujoco.MjModel, a: int, b: int) -> set[int]:
     common = next(x for x in pa if x in set(pb))
     path = pa[: pa.index(common)] + pb[: pb.index(common)]
     return {j for x in path for j in range(model.body_jntadr[x], model.body_jntadr[x] + model.body_jntnum[x])}
+
+
+def joint_range(model: mujoco.MjModel, j: int, name: str, kind: str, where: str | Path) -> tuple[float, float]:
+    """Compiled joint ``j``'s range (``kind`` ``"revolute"`` or ``"prismatic"``): an unlimited hinge turns over
+    [-π, π]; revolute bounds within 4π plus :data:`~mjws.kinematics.joint.LIMIT_ROUNDING_RAD`."""
+    if not model.jnt_limited[j]:
+        if kind == "prismatic":
+            raise SpecError(f"joint {name!r}: a slide joint without a range; give it one", path=where)
+        return -math.pi, math.pi
+    lo, hi = (float(v) for v in model.jnt_range[j])
+    bound = (4 * math.pi, "4*pi rad") if kind == "revolute" else (MAX_LENGTH_M, f"{MAX_LENGTH_M:g} m")
+    slack = LIMIT_ROUNDING_RAD if kind == "revolute" else 0.0
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise SpecError(f"joint {name!r}: range [{lo}, {hi}] is not a range (finite, min < max)", path=where)
+    if max(abs(lo), abs(hi)) > bound[0] + slack or hi - lo > bound[0] + slack:
+        unlimited = "; a joint that turns without limits has none (URDF continuous, MJCF no range)"
+        raise SpecError(
+            f"joint {name!r}: range [{lo:.6g}, {hi:.6g}] is beyond the {bound[1]} bound"
+            + (f" (two turns, to {slack:g} rad of rounding){unlimited}" if slack else ""),
+            path=where,
+        )
+    return lo, hi
 
 
 def name_of(model: mujoco.MjModel, obj: mujoco.mjtObj, i: int, kind: str) -> str:

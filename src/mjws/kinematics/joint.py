@@ -155,6 +155,8 @@ class LinkDynamics:
         kp: Position-servo stiffness [N·m/rad or N/m]; ``None``: chosen by the generator.
         kd: Servo damping [N·m·s/rad or N·s/m]; ``None``: chosen by the generator.
         effort: Actuator force limit [N·m or N]; ``None``: unlimited.
+        velocity: Joint speed limit [rad/s or m/s] (URDF's ``<limit velocity>``; no MuJoCo equivalent);
+            ``None``: not stated.
     """
 
     mass: float | None = None
@@ -163,9 +165,10 @@ class LinkDynamics:
     kp: float | None = None
     kd: float | None = None
     effort: float | None = None
+    velocity: float | None = None
 
     def __post_init__(self) -> None:
-        for key in ("mass", "kp", "kd", "effort"):
+        for key in ("mass", "kp", "kd", "effort", "velocity"):
             v = getattr(self, key)
             if v is not None and not (math.isfinite(v) and v > 0):
                 raise SpecError(f"{key} must be a positive finite number, got {v!r}", key=key)

@@ -35,7 +35,7 @@ _REQUIRED = ("name", "convention", "length_unit", "angle_unit", "joint")
 _EXTEND_KEYS = {"name", "extends", "source", "length_unit", "angle_unit", "lock", "override"}
 _JOINT_KEYS = {"type", "a", "d", "alpha", "theta", "offset", "limits", "home", "direction"}
 _FIXED_KEYS = {"type", "a", "d", "alpha", "theta"}
-_DYNAMICS_KEYS = {"mass", "com", "inertia", "kp", "kd", "effort"}
+_DYNAMICS_KEYS = {"mass", "com", "inertia", "kp", "kd", "effort", "velocity"}
 _OVERRIDE_KEYS = {"limits", "home"}
 
 
@@ -148,7 +148,7 @@ def _check_misplaced(data: dict[str, Any], path: str | Path | None) -> None:
 def _parse_dynamics(raw: dict[str, Any], k: int, lu: str, path: str | Path | None) -> LinkDynamics:
     """The optional physical keys of a [[joint]] table (mass kg, com in length_unit, inertia kg·m²)."""
     values: dict[str, Any] = {}
-    for key in ("mass", "kp", "kd", "effort"):
+    for key in ("mass", "kp", "kd", "effort", "velocity"):
         if key in raw:
             values[key] = number(raw[key], path, k, key, angle=False)
     for key, n in (("com", 3), ("inertia", 6)):

@@ -56,7 +56,7 @@ def _row(joint: Joint, locked: float | None, dyn: LinkDynamics) -> list[str]:
         out.append("direction = -1")
     out.append('limits = "continuous"' if joint.continuous else f"limits = {_vec(joint.limits)}")
     out.append(f"home = {_num(joint.home)}")
-    for key in ("mass", "com", "inertia", "kp", "kd", "effort"):
+    for key in ("mass", "com", "inertia", "kp", "kd", "effort", "velocity"):
         value = getattr(dyn, key)
         if value is not None:
             out.append(f"{key} = {_vec(value) if isinstance(value, tuple) else _num(value)}")
