@@ -50,3 +50,24 @@ def test_every_seed_reads_alike(name: str, capsys) -> None:
 
 def test_envelope_is_among_the_seeded_commands() -> None:
     assert {"workspace", "envelope", "dexterity", "check", "study"} <= set(SEEDED)
+
+
+def test_every_warning_is_one_line(monkeypatch, capsys) -> None:
+    """numpy's RuntimeWarning (with its source line) and mjws's own each print as one ``mjws: warning:`` line."""
+    import warnings
+
+    import numpy as np
+
+    from mjws.cli import commands
+    from mjws.errors import MjwsWarning
+
+    def noisy(args: argparse.Namespace) -> int:
+        np.log(np.zeros(1))  # "divide by zero encountered in log"
+        warnings.warn("a\nrepair", MjwsWarning, stacklevel=1)
+        return 0
+
+    monkeypatch.setattr(commands, "cmd_list", noisy)
+    with np.errstate(divide="warn"):
+        assert main(["list"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert err == ["mjws: warning: RuntimeWarning: divide by zero encountered in log", "mjws: warning: a\\nrepair"]

@@ -212,13 +212,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     and the traceback with ``--debug`` or ``MJWS_DEBUG=1``.
     """
     with warnings.catch_warnings():
-        default_show = warnings.showwarning
 
         def show(message: Warning | str, category: type[Warning], *args: Any, **kwargs: Any) -> None:
-            if issubclass(category, MjwsWarning):
-                print(f"mjws: warning: {_one_line(str(message))}", file=sys.stderr)
-            else:
-                default_show(message, category, *args, **kwargs)
+            """Every warning on one line (numpy's too: its source line would be a second, for a user)."""
+            kind = "" if issubclass(category, MjwsWarning) else f"{category.__name__}: "
+            print(f"mjws: warning: {kind}{_one_line(str(message))}", file=sys.stderr)
 
         warnings.showwarning = show
         return _main(argv)
