@@ -5,8 +5,8 @@
 the same function of the robot it records: a crafted grid, voxel or axis cannot pass for the real one.
 
 Three layouts: ``"rings"`` ((ρ, ζ) rings about joint 1's axis, where joint 1 turns fully),
-``"sectors"`` (rings split into azimuth sectors, for a partial turn; folded into the voxels of the
-mounting-frame grid once sampled) and ``"voxels"`` (the plain grid).
+``"sectors"`` (rings split into azimuth sectors, for a partial turn at least a sector wide; folded into
+the voxels of the mounting-frame grid once sampled) and ``"voxels"`` (the plain grid: otherwise).
 """
 
 from __future__ import annotations
@@ -82,4 +82,7 @@ def map_layout(robot: Robot, voxel: float, frame: int | None) -> MapLayout:
         return MapLayout(kind, geo.shape, geo.origin, geo, sweep.axis)
     nrho = math.ceil((robot.reach_bound() + float(np.linalg.norm(robot.base[:3, 3] - sweep.axis[:3]))) / voxel) + 1
     nsec = max(8, math.ceil(math.pi * nrho)) if kind == "sectors" else 1  # arcs of ≤ 2 voxels at the rim
+    if kind == "sectors" and sweep.span < 2.0 * math.pi / nsec:
+        # A turn narrower than a sector: some voxels' windows would hold no sector centre and stay empty.
+        return MapLayout("voxels", geo.shape, geo.origin, geo, sweep.axis)
     return MapLayout(kind, (nsec, nrho, 2 * nrho), np.array([0.0, 0.0, -nrho * voxel]), geo, sweep.axis)

@@ -18,6 +18,11 @@ would not):
   its points' angles (the joint at 0) measured from each of ``n = ⌈2π/Δ⌉`` (at least 2) equally spaced
   cuts; 2π minus a cut's extent is, exactly, the circular gap that holds the cut, and every gap longer
   than ``Δ`` holds one. Swept, a set whose largest gap is ``G`` covers ``2π − max(0, G − Δ)`` of the ring;
+  at most :data:`MAX_CUTS` cuts, so that a narrow turn costs what a wide one does (one cut per ``Δ`` would be
+  126 at 0.05 rad, 62832 at 1e-4: megabytes of kernel source and a cell array beyond memory). Below
+  ``2π/MAX_CUTS`` a gap longer than ``Δ`` but shorter than the cut spacing can hold no cut; it is then
+  taken as covered — only in a ring the fixed-joint set almost fills already (its gap under 2π/8), by
+  at most that gap less ``Δ``;
 * ``"sweep-prismatic"`` — a slide of range ``Δ``: cells of ``voxel/16`` across the axis keep the
   extent ``[ζ₀, ζ₁]`` along it; swept, a cell's column is ``ζ₁ − ζ₀ + Δ`` long (a cell's points are
   taken to have no gap longer than ``Δ`` along the axis).
@@ -49,7 +54,10 @@ from mjws.workspace.grid import GridGeometry
 if TYPE_CHECKING:
     from mjws.kinematics.robot import Robot
 
-__all__ = ["SweepPlan", "cell_bytes", "plan", "sweep_volume"]
+__all__ = ["MAX_CUTS", "SweepPlan", "cell_bytes", "plan", "sweep_volume"]
+
+#: The most angle cuts of a partial turn (one per ``Δ`` down to spans of 2π/MAX_CUTS; see the module doc).
+MAX_CUTS = 8
 
 Bools = npt.NDArray[np.bool_]
 
@@ -121,7 +129,7 @@ def plan(robot: Robot, frame: int | None, geometry: GridGeometry) -> SweepPlan:
     c2 = geometry.voxel / 8.0
     n1 = math.ceil(reach / c2) + 1
     method, mode = ("revolution", 1) if full else ("sweep-revolute", 2)
-    ncut = 1 if full else max(2, math.ceil(2.0 * math.pi / span))
+    ncut = 1 if full else min(max(2, math.ceil(2.0 * math.pi / span)), MAX_CUTS)
     return SweepPlan(method, mode, 0, axis, c2, n1, 2 * n1 + 1, 0.0, -(n1 + 0.5) * c2, span, j.direction, ncut)
 
 
@@ -159,7 +167,8 @@ def _cover(sp: SweepPlan, data: dict[str, npt.NDArray], k: int, offset: int) -> 
         occ = np.asarray((hi >= lo).any(axis=-1), dtype=bool)
         if sp.mode == 3:
             return float(((hi - lo)[occ][:, 0] + sp.span).sum()) * c * c
-        # The largest gap holding a cut: every gap longer than the joint's range holds one.
+        # The largest gap holding a cut: every gap longer than the joint's range (or than the cut spacing,
+        # for a narrow turn) holds one.
         gap = np.where(hi >= lo, 2.0 * math.pi - (hi - lo), 0.0).max(axis=-1)
         frac = np.where(occ, 1.0 - np.maximum(0.0, gap - sp.span) / (2.0 * math.pi), 0.0)
     rho_lo = np.maximum(0.0, (np.arange(occ.shape[0]) * k - offset) * sp.c2)
