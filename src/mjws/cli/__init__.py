@@ -1,4 +1,5 @@
-"""The ``mjws`` command line: :mod:`~mjws.cli.app` parses and prints, :mod:`~mjws.cli.commands` calls the library.
+"""The ``mjws`` command line: :mod:`~mjws.cli.app` parses and prints, :mod:`~mjws.cli.commands` calls the library
+(:mod:`~mjws.cli.reach`: ``mjws reach``, in batches).
 
 Nothing imports the CLI. Exit codes: 0 ok, 1 a check failed, 2 bad input or usage (one line on stderr),
 3 an internal error (a bug in mjws), 130 interrupted.

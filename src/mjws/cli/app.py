@@ -22,7 +22,7 @@ from mjws._version import __version__
 
 # MuJoCo picks its GL backend at import time: mjws._gl (imported first by the package)
 # defaults MUJOCO_GL to egl and disarms an unusable value; matplotlib gets Agg.
-from mjws.cli import commands
+from mjws.cli import commands, reach
 from mjws.core.limits import MAX_CHECK_SAMPLES, MAX_SAMPLES, MAX_SEED, MAX_TARGETS
 from mjws.errors import MjwsError, MjwsWarning
 
@@ -186,7 +186,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--map", metavar="MAP.npz", help="a dexterity map of this robot (mjws dexterity -o): its index per pose"
     )
     p.add_argument("--json", action="store_true", help="print the results as JSON")
-    p.set_defaults(func=commands.cmd_reach)
+    p.set_defaults(func=reach.cmd_reach)
     return parser
 
 

@@ -6,7 +6,6 @@ Each ``cmd_<name>(args)`` takes the parsed ``argparse.Namespace`` and returns th
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 from collections.abc import Callable, Iterator
@@ -14,17 +13,14 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from tqdm import tqdm
 
 from mjws.core.io import atomic_write_text, check_output_dir, check_output_file, json_text
-from mjws.dexterity.ik import solve_ik
-from mjws.errors import ArgumentError, RenderError
+from mjws.errors import RenderError
 from mjws.formats.crosscheck import crosscheck
 from mjws.formats.extract import robot_from_mjcf_text
 from mjws.formats.load import load_robot
 from mjws.formats.mjcf import build_mjcf, write_model_folder
-from mjws.formats.poses import load_poses, poses_to_transforms
 from mjws.kinematics.robot import Robot
 from mjws.spec.catalog import list_robots, models_dir
 from mjws.spec.writer import checked_spec_toml
@@ -36,7 +32,6 @@ __all__ = [
     "cmd_dexterity",
     "cmd_dh",
     "cmd_list",
-    "cmd_reach",
     "cmd_show",
     "cmd_study",
     "cmd_workspace",
@@ -95,12 +90,12 @@ def cmd_check(args: argparse.Namespace) -> int:
     return 0 if report.passed else 1
 
 
-def progress_bar(desc: str) -> tuple[Any, Callable[[int, int | None], None]]:
+def progress_bar(desc: str, unit: str = " samples") -> tuple[Any, Callable[[int, int | None], None]]:
     """A tqdm bar on stderr that appears only for runs longer than a second."""
     bar = tqdm(
         total=None,
         desc=desc,
-        unit=" samples",
+        unit=unit,
         unit_scale=True,
         delay=1.0,
         file=sys.stderr,
@@ -220,50 +215,6 @@ def cmd_envelope(args: argparse.Namespace) -> int:
             f"{_m(ws.volume_continuum_err_m3)} m^3); vertices in {args.units}, mounting frame"
         )
     return 0
-
-
-def cmd_reach(args: argparse.Namespace) -> int:
-    from mjws.dexterity.map import DexterityMap
-
-    robot = load_robot(args.robot)
-    rows = load_poses(args.poses)
-    dmap = DexterityMap.load(args.map) if args.map else None
-    if dmap is not None and dmap.frame is not None:
-        raise ArgumentError(f"{args.map}: a map of DH frame {dmap.frame}, not of the tool (mjws dexterity --frame)")
-    if dmap is not None:
-        dmap.check_robot(robot, args.map)  # its kinematics, not its name
-    T = poses_to_transforms(rows)
-    res = solve_ik(robot, T, pos_tol=args.pos_tol / 1000.0, rot_tol=math.radians(args.rot_tol))
-    index = dmap.index_at(T) if dmap is not None else None
-    in_map = dmap.reached(T) if dmap is not None else None
-    results: list[dict[str, Any]] = [
-        {
-            "pose": [float(v) for v in row],
-            "reachable": bool(ok),
-            "q": [float(v) for v in q],
-            "pos_err_m": float(pe),
-            "rot_err_rad": float(re),
-        }
-        for row, ok, q, pe, re in zip(rows, res.success, res.q, res.pos_err_m, res.rot_err_rad, strict=True)
-    ]
-    if index is not None and in_map is not None:
-        for r, idx, held in zip(results, index, in_map, strict=True):
-            r["index"], r["in_map"] = float(idx), bool(held)
-    if args.json:
-        print(json_text({"robot": robot.name, "poses": results}))
-    else:
-        extra = "  map index  in map" if dmap is not None else ""
-        print(f"{'#':>4} {'x':>8} {'y':>8} {'z':>8}  {'reachable':9} {'pos err (mm)':>12} {'rot err (deg)':>13}{extra}")
-        for n, r in enumerate(results, start=1):
-            x, y, z = r["pose"][:3]
-            tail = f"  {r['index']:>9.3f}  {'yes' if r['in_map'] else 'no':>6}" if dmap is not None else ""
-            print(
-                f"{n:>4} {x:>8.4f} {y:>8.4f} {z:>8.4f}  {'yes' if r['reachable'] else 'NO':9} "
-                f"{1000 * r['pos_err_m']:>12.3f} {math.degrees(r['rot_err_rad']):>13.3f}{tail}"
-            )
-        print(f"{int(res.success.sum())} of {len(results)} poses reachable (IK within {args.pos_tol:g} mm / "
-              f"{args.rot_tol:g} deg)")  # fmt: skip
-    return 0 if bool(np.all(res.success)) else 1
 
 
 def cmd_dexterity(args: argparse.Namespace) -> int:

@@ -5,14 +5,21 @@ the compiled :meth:`Robot.jacobian`, ``e`` the position error and the rotation e
 vector of ``R_target · Rᵀ``, its rows weighted by :data:`ROT_WEIGHT_M` so that one radian counts as
 that many metres), each step clipped to :data:`MAX_STEP` and the joints to their limits (continuous
 joints wrap). Targets not solved from the first start (``q0``, default ``home``) are retried from
-seeded random configurations inside the limits; the best attempt is kept. Every target is solved at
-once: each iteration is one compiled ``fk`` and ``jacobian`` call over the batch and one batched 6×6
-solve.
+seeded random configurations inside the limits; the best attempt is kept. Targets are solved in
+batches of :data:`CHUNK` (bounded memory, whatever their number): each iteration is one compiled
+``fk`` and ``jacobian`` call over the batch and one batched 6×6 solve. The restarts of the targets still
+unsolved run in rounds of 1, 2, 4, … attempts each, taken in order as if one by one.
+
+Restart ``r`` of target ``i`` starts from sample ``i·restarts + r`` of a uniform stream of the seed
+(:func:`mjws.jit.streams.configurations_at`), and each target's iterations use only its own rows: a
+target's answer does not depend on the others in its batch, on the batch size, or on how a caller splits
+the targets (``index_offset``: the index of ``T[0]`` in the whole).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -20,16 +27,20 @@ import numpy as np
 import numpy.typing as npt
 
 from mjws._types import ArrayF
-from mjws.core.limits import check_int, check_positive, check_seed
+from mjws.core.limits import MAX_SAMPLES, check_int, check_positive, check_seed
 from mjws.errors import ArgumentError
 from mjws.formats.load import as_robot
-from mjws.jit.streams import random_configurations
+from mjws.jit.streams import configurations_at, splitmix_key
 from mjws.kinematics.transforms import check_poses
 
 if TYPE_CHECKING:
     from mjws.kinematics.robot import Robot
 
-__all__ = ["IKResult", "solve_ik"]
+__all__ = ["CHUNK", "IKResult", "solve_ik"]
+
+CHUNK = 4096  # targets per batch: ~2 MB of Jacobians and solves for 7 joints
+_ROUND_ROWS = 1 << 16  # attempts solved together in a round of restarts (~22 MB for 7 joints)
+_RESTART_SALT = 0x1D0F_5EED  # the restart stream's key is splitmix_key(seed ^ salt), apart from the samplers'
 
 ROT_WEIGHT_M = 0.1  # [m per rad]: a characteristic length that makes rotation rows commensurate
 MAX_STEP = 0.3  # [rad or m] per joint per iteration
@@ -96,6 +107,35 @@ def _rotation_vector(R: ArrayF) -> ArrayF:
     return v * scale[:, None]
 
 
+def _descend(robot: Robot, q: ArrayF, tgt: ArrayF, position_only: bool, max_iter: int, lo: ArrayF, hi: ArrayF,
+             wrap: npt.NDArray[np.bool_], done: tuple[float, float]) -> tuple[ArrayF, ArrayF, ArrayF]:  # fmt: skip
+    """Up to ``max_iter`` damped least-squares steps from ``q`` towards ``tgt``, row by row; a row stops once
+    its errors are within ``done`` (position, rotation: a millionth of the tolerances). The final q,
+    position and rotation errors."""
+    weight = np.array([1.0, 1.0, 1.0, ROT_WEIGHT_M, ROT_WEIGHT_M, ROT_WEIGHT_M])
+    q = q.copy()
+    act = np.arange(len(q))  # the rows still moving
+    for _ in range(max_iter):
+        dp, w, pos = _errors(robot, q[act], tgt[act], position_only)
+        moving = ~((pos <= done[0]) & (np.linalg.norm(w, axis=1) <= done[1]))
+        act, dp, w = act[moving], dp[moving], w[moving]
+        if not len(act):
+            break
+        qa = q[act]
+        e = np.concatenate([dp, w * ROT_WEIGHT_M], axis=1)
+        J = robot.jacobian(qa) * weight[None, :, None]
+        if position_only:
+            e, J = e[:, :3], J[:, :3]
+        A = J @ np.swapaxes(J, 1, 2) + DAMPING**2 * np.eye(e.shape[1])
+        dq = np.einsum("nij,ni->nj", J, np.linalg.solve(A, e[..., None])[..., 0])
+        dq *= np.minimum(1.0, MAX_STEP / np.maximum(np.abs(dq).max(axis=1), 1e-300))[:, None]
+        qa = qa + dq
+        qa[:, wrap] = lo[wrap] + np.mod(qa[:, wrap] - lo[wrap], 2.0 * math.pi)
+        q[act] = np.clip(qa, lo, hi)
+    dp, w, pos = _errors(robot, q, tgt, position_only)
+    return q, pos, np.linalg.norm(w, axis=1)
+
+
 def _errors(robot: Robot, q: ArrayF, target: ArrayF, position_only: bool) -> tuple[ArrayF, ArrayF, ArrayF]:
     T = robot.fk(q)
     dp = target[:, :3, 3] - T[:, :3, 3]
@@ -125,6 +165,8 @@ def solve_ik(
     restarts: int = 32,
     max_iter: int = 100,
     seed: int = 0,
+    index_offset: int = 0,
+    progress: Callable[[int, int], None] | None = None,
 ) -> IKResult:
     """Joint values that put the tool at ``T``.
 
@@ -138,6 +180,9 @@ def solve_ik(
         restarts: Seeded random restarts for targets not yet solved.
         max_iter: Iterations per start.
         seed: Seed of the restarts.
+        index_offset: The index of ``T[0]`` among all targets, where a caller solves them in parts
+            (its restarts then are those of the whole; see the module doc).
+        progress: Called as ``progress(done, total)`` after each batch of :data:`CHUNK` targets.
 
     Returns:
         :class:`IKResult` (batched arrays; for a single ``(4, 4)`` target, its arrays have no batch axis).
@@ -145,53 +190,73 @@ def solve_ik(
     robot = as_robot(robot)
     target = _check(robot, T, pos_tol, rot_tol, restarts, max_iter)
     seed = check_seed(seed)
+    index_offset = check_int(index_offset, "index_offset", low=0, high=MAX_SAMPLES)
     single = np.asarray(T).ndim == 2
+    n = len(target)
+    first = robot.home if q0 is None else robot.check_q(q0)
+    if first.ndim == 2 and len(first) != n:
+        shapes = f"({robot.dof},) or ({n}, {robot.dof})"
+        raise ArgumentError(f"q0 must have shape {shapes} for {n} targets, got {first.shape}")
+    start = np.broadcast_to(first, (n, robot.dof))
+    out = IKResult(np.zeros((n, robot.dof)), np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool),
+                   np.zeros(n, dtype=np.int64))  # fmt: skip
+    key = splitmix_key(seed ^ _RESTART_SALT)
+    for c0 in range(0, n, CHUNK):
+        part = _solve(robot, target[c0 : c0 + CHUNK], start[c0 : c0 + CHUNK], index_offset + c0, key,
+                      position_only, pos_tol, rot_tol, restarts, max_iter)  # fmt: skip
+        for name in ("q", "pos_err_m", "rot_err_rad", "success", "restarts"):
+            getattr(out, name)[c0 : c0 + CHUNK] = getattr(part, name)
+        if progress is not None:
+            progress(min(n, c0 + CHUNK), n)
+    if single:
+        return IKResult(out.q[0], out.pos_err_m[0], out.rot_err_rad[0], out.success[0], out.restarts[0])
+    return out
+
+
+def _solve(
+    robot: Robot,
+    target: ArrayF,
+    start: ArrayF,
+    first_index: int,
+    key: int,
+    position_only: bool,
+    pos_tol: float,
+    rot_tol: float,
+    restarts: int,
+    max_iter: int,
+) -> IKResult:
+    """One batch of targets (see :func:`solve_ik`); ``first_index``: the global index of ``target[0]``."""
     n = len(target)
     lo, hi = robot.limits.T
     wrap = np.array([robot.joints[i].continuous for i in robot.free])
-    first = robot.home if q0 is None else robot.check_q(q0)
-    if first.ndim == 2 and len(first) != n:
-        raise ArgumentError(
-            f"q0 must have shape ({robot.dof},) or ({n}, {robot.dof}) for {n} targets, got {first.shape}"
-        )
-    if n == 0:  # no targets, no answers (the batch shapes kept)
-        return IKResult(np.zeros((0, robot.dof)), np.zeros(0), np.zeros(0), np.zeros(0, dtype=bool),
-                        np.zeros(0, dtype=np.int64))  # fmt: skip
-    start = np.broadcast_to(first, (n, robot.dof)).copy()
     best_q, best_cost = start.copy(), np.full(n, np.inf)
     best_pos, best_rot = np.full(n, np.inf), np.full(n, np.inf)
     used = np.zeros(n, dtype=np.int64)
-    rng = np.random.default_rng(seed)
     todo = np.arange(n)
-    weight = np.array([1.0, 1.0, 1.0, ROT_WEIGHT_M, ROT_WEIGHT_M, ROT_WEIGHT_M])
-    for attempt in range(restarts + 1):
-        if attempt:
-            start = random_configurations(robot, len(todo), rng)
-            used[todo] += 1
-        q = np.clip(start[: len(todo)] if attempt else start[todo], lo, hi)
-        tgt = target[todo]
-        for _ in range(max_iter):
-            dp, w, pos = _errors(robot, q, tgt, position_only)
-            e = np.concatenate([dp, w * ROT_WEIGHT_M], axis=1)
-            J = robot.jacobian(q) * weight[None, :, None]
-            if position_only:
-                e, J = e[:, :3], J[:, :3]
-            A = J @ np.swapaxes(J, 1, 2) + DAMPING**2 * np.eye(e.shape[1])
-            dq = np.einsum("nij,ni->nj", J, np.linalg.solve(A, e[..., None])[..., 0])
-            dq *= np.minimum(1.0, MAX_STEP / np.maximum(np.abs(dq).max(axis=1), 1e-300))[:, None]
-            q = q + dq
-            q[:, wrap] = lo[wrap] + np.mod(q[:, wrap] - lo[wrap], 2.0 * math.pi)
-            q = np.clip(q, lo, hi)
-        dp, w, pos = _errors(robot, q, tgt, position_only)
-        rot = np.linalg.norm(w, axis=1)
+    done = (1e-6 * pos_tol, 1e-6 * rot_tol)  # a row this close has nothing left to gain from iterating
+    attempt, group = 0, 1
+    while attempt <= restarts and len(todo):
+        # Attempts attempt … attempt + group - 1 of every unsolved target at once (restarts double: few
+        # rounds however many restarts), then taken in order as if one by one: each attempt depends only on
+        # its target and number, so the answers are the sequential ones.
+        group = max(1, min(group, _ROUND_ROWS // len(todo)))  # bounded work arrays (the answers do not change)
+        ks = np.arange(attempt, min(attempt + group, restarts + 1))
+        tk, kk = np.repeat(todo, len(ks)), np.tile(ks, len(todo))
+        q0 = np.where((kk == 0)[:, None], np.clip(start[tk], lo, hi), 0.0)
+        rs = kk > 0
+        if rs.any():
+            q0[rs] = configurations_at(robot, key, (first_index + tk[rs]) * restarts + (kk[rs] - 1))
+        q, pos, rot = _descend(robot, q0, target[tk], position_only, max_iter, lo, hi, wrap, done)
         cost = pos + ROT_WEIGHT_M * rot
-        better = cost < best_cost[todo]
-        idx = todo[better]
-        best_q[idx], best_cost[idx], best_pos[idx], best_rot[idx] = q[better], cost[better], pos[better], rot[better]
+        for m in range(len(ks)):
+            sel = np.arange(len(todo)) * len(ks) + m
+            live = ~((best_pos[todo] <= pos_tol) & (best_rot[todo] <= rot_tol))  # not solved by an earlier one
+            idx, sel = todo[live], sel[live]
+            used[idx] += int(ks[m] > 0)
+            better = cost[sel] < best_cost[idx]
+            i, s = idx[better], sel[better]
+            best_q[i], best_cost[i], best_pos[i], best_rot[i] = q[s], cost[s], pos[s], rot[s]
         todo = todo[~((best_pos[todo] <= pos_tol) & (best_rot[todo] <= rot_tol))]
-        if not len(todo):
-            break
+        attempt, group = attempt + len(ks), 2 * group
     success = (best_pos <= pos_tol) & (best_rot <= rot_tol)
-    if single:
-        return IKResult(best_q[0], best_pos[0], best_rot[0], success[0], used[0])
     return IKResult(best_q, best_pos, best_rot, success, used)

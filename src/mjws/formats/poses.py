@@ -20,7 +20,6 @@ import numpy as np
 from mjws._types import ArrayF
 from mjws.core.arrays import read_npy, real_kind
 from mjws.errors import ArgumentError
-from mjws.kinematics.transforms import quat_to_matrix
 
 __all__ = ["COLUMNS", "MAX_POSES", "MAX_POSITION_M", "load_poses", "poses_to_transforms"]
 
@@ -109,9 +108,23 @@ def _read_csv(p: Path) -> ArrayF:
 
 
 def poses_to_transforms(rows: ArrayF) -> ArrayF:
-    """``(N, 7)`` validated rows → ``(N, 4, 4)`` transforms."""
-    T = np.tile(np.eye(4), (len(rows), 1, 1))
+    """``(N, 7)`` validated rows → ``(N, 4, 4)`` transforms (vectorised; the quaternions normalised first).
+
+    The rotation is the unit quaternion's, entry by entry as MuJoCo's ``mju_quat2Mat`` writes it
+    (``tests/formats/test_poses.py`` compares them).
+    """
+    q = rows[:, 3:] / np.linalg.norm(rows[:, 3:], axis=1, keepdims=True)
+    w, x, y, z = q.T
+    T = np.zeros((len(rows), 4, 4))
     T[:, :3, 3] = rows[:, :3]
-    for n, q in enumerate(rows[:, 3:]):
-        T[n, :3, :3] = quat_to_matrix(q / np.linalg.norm(q))
+    T[:, 3, 3] = 1.0
+    T[:, 0, 0] = w * w + x * x - y * y - z * z
+    T[:, 0, 1] = 2.0 * (x * y - w * z)
+    T[:, 0, 2] = 2.0 * (x * z + w * y)
+    T[:, 1, 0] = 2.0 * (x * y + w * z)
+    T[:, 1, 1] = w * w - x * x + y * y - z * z
+    T[:, 1, 2] = 2.0 * (y * z - w * x)
+    T[:, 2, 0] = 2.0 * (x * z - w * y)
+    T[:, 2, 1] = 2.0 * (y * z + w * x)
+    T[:, 2, 2] = w * w - x * x - y * y + z * z
     return T

@@ -34,6 +34,7 @@ __all__ = [
     "GOLDEN",
     "KERNEL_CONSTANTS",
     "Method",
+    "configurations_at",
     "counter_source",
     "draw_configurations",
     "kronecker_alphas",
@@ -119,6 +120,17 @@ def random_configurations(
         width: Width of the sub-range, as a fraction of each range.
     """
     return scale_to_limits(robot.limits, low + width * rng.random((n, robot.dof)))
+
+
+def configurations_at(robot: Robot, key: int, index: npt.ArrayLike) -> ArrayF:
+    """``(n, dof)`` joint values of the uniform stream ``key`` (a :func:`splitmix_key`) at sample indices
+    ``index`` ``(n,)``, in any order: joint k of sample i is the output of counter ``i·dof + k + 1``."""
+    dof = robot.dof
+    idx = np.asarray(index, dtype=np.uint64).reshape(-1, 1)
+    with np.errstate(over="ignore"):
+        counters = idx * np.uint64(dof) + np.arange(1, dof + 1, dtype=np.uint64)[None, :]
+        z = mix64(np.uint64(key) + counters * np.uint64(GOLDEN))
+    return scale_to_limits(robot.limits, (z >> np.uint64(11)).astype(np.float64) * INV53)
 
 
 def draw_configurations(robot: Robot, seed: int, start: int, stop: int, method: Method = "uniform") -> ArrayF:
