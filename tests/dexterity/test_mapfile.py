@@ -292,6 +292,6 @@ def test_fuzzed_maps_load_or_raise_one_argument_error(ur5e_map, tmp_path, meta_c
     # them (a change the checks let through did not touch what the answers are made of).
     T = mjws.load_robot("ur5e").fk(np.random.default_rng(0).uniform(-3, 3, (50, 6)))
     idx = back.index_at(T)
-    assert idx.shape == (50,) and np.all((idx >= 0) & (idx <= 1))
+    assert idx.shape == (50,) and np.all((idx >= 0) & (idx <= 1)) and back.reached(T).shape == (50,)
     np.testing.assert_array_equal(back.bits, m.bits)
     assert math.isfinite(back.reachable_volume_m3())

@@ -67,7 +67,7 @@ BAD = {
     "inf_origin.urdf": (urdf(origin="0 inf 0.1"), r"joint 'j0': <origin xyz=\"0 inf 0.1\"> is not finite"),
     "nan_pos.xml": (mjcf("").replace('pos="0.3 0 0">', 'pos="0.3 nan 0">'), r"body 'b2': pos is not finite"),
     "nan_mass.urdf": (urdf(mass="nan"), r"link 'l0': <mass value=\"nan\"> is not a mass"),
-    "huge_mass.urdf": (urdf(mass="1e30"), r"joint 1, key 'mass': joint 'j0' moves 'l1': mass 1e\+30 kg is outside"),
+    "huge_mass.urdf": (urdf(mass="1e30"), r"joint 1: joint 'j0' moves 'l1': mass 1e\+30 kg is outside"),
     "mimic.urdf": (urdf(mimic=True), r"joint 'j1' is coupled to joint 'j0' \(a joint equality or URDF <mimic>"),
     "no_length.urdf": (urdf(origin="0 0 0").replace('xyz="0.3 0 0"', 'xyz="0 0 0"'), r"the arm has no length"),
     "rows200.urdf": (urdf(n=200), r"200 joints on the chain: more than the bound of 32 DH rows"),
@@ -81,7 +81,9 @@ def test_bad_files_name_the_file_and_joint_in_one_line(fname: str, tmp_path: Pat
     path.write_text(text)
     with pytest.raises(mjws.SpecError, match=pattern) as info:
         mjws.load_robot(path)
-    assert str(info.value).startswith(f"{path}") and "limits =" not in str(info.value)
+    assert (
+        str(info.value).startswith(f"{path}") and "limits =" not in str(info.value) and "key '" not in str(info.value)
+    )
     monkeypatch.chdir(tmp_path)
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)  # no numpy warning on the way (NaN, inf)

@@ -199,7 +199,7 @@ def _extract(
             rates: dict[str, Any] = file.limits.get(line.name, {})
             dynamics = (*dynamics[:k], dataclasses.replace(dyn, **rates), *dynamics[k + 1 :])
         except SpecError as exc:
-            raise SpecError(f"joint {line.name!r}: {exc.reason}", path=where, joint=k + 1, key=exc.key) from None
+            raise SpecError(f"joint {line.name!r}: {exc.reason}", path=where, joint=k + 1) from None
     name = re.sub(r"[^A-Za-z0-9_-]", "_", spec.modelname or "") or re.sub(r"[^A-Za-z0-9_-]", "_", fallback_name)
     tip_name = _name(model, _OBJ.mjOBJ_SITE if tip_is_site else _OBJ.mjOBJ_BODY, tip_id, "body")
     try:
@@ -215,7 +215,7 @@ def _extract(
         )
         robot.check_extent()  # the spec reader's own checks: what `mjws dh -o` writes, `mjws show` reads
     except SpecError as exc:
-        raise SpecError(exc.reason, path=where, joint=exc.joint, key=exc.key) from None
+        raise SpecError(exc.reason, path=where, joint=exc.joint) from None  # no spec key: the file is no spec
     _verify(robot, model, joints, tip_id, tip_is_site, lines, where)
     pass_on(file.said, where)  # MuJoCo's warnings, now that nothing was refused
     return robot
@@ -300,8 +300,7 @@ def _dynamics(
                 out.append(LinkDynamics(mass=mass, com=tuple(float(v) for v in c)))  # type: ignore[arg-type]
         except SpecError as exc:
             link = ", ".join(repr(_name(model, _OBJ.mjOBJ_BODY, b, "body")) for b in group)
-            raise SpecError(f"joint {lines[k].name!r} moves {link}: {exc.reason}", path=where, joint=k + 1,
-                            key=exc.key) from None  # fmt: skip
+            raise SpecError(f"joint {lines[k].name!r} moves {link}: {exc.reason}", path=where, joint=k + 1) from None
     return tuple(out)
 
 
