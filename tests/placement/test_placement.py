@@ -254,9 +254,11 @@ def test_a_map_of_another_arm_is_refused(tmp_path, ur5e_map, capsys) -> None:
     assert (
         main(["place", str(tmp_path / "ur5e.toml"), str(tmp_path / "t.csv"), "--map", str(tmp_path / "map.npz")]) == 2
     )
-    assert "other kinematics" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "a map of another 'ur5e'" in err and "0.2625" in err and err.count("\n") == 1
     assert main(["place", "wam7", str(tmp_path / "t.csv"), "--map", str(tmp_path / "map.npz")]) == 2
-    assert "a map of 'ur5e', not of 'wam7'" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "map.npz" in err and err.count("\n") == 1
 
 
 def test_a_cell_that_overlaps_the_base_everywhere_is_one_line(tmp_path, ur5e_map) -> None:

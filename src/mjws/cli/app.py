@@ -25,7 +25,7 @@ from mjws._version import __version__
 
 # MuJoCo picks its GL backend at import time: mjws._gl (imported first by the package)
 # defaults MUJOCO_GL to egl and disarms an unusable value; matplotlib gets Agg.
-from mjws.cli import commands, place
+from mjws.cli import commands, place, reach
 from mjws.core.limits import MAX_CHECK_SAMPLES, MAX_SAMPLES, MAX_SEED, MAX_TARGETS
 from mjws.errors import MjwsError, MjwsWarning
 
@@ -157,7 +157,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, metavar="FILE", help="mesh file: .stl, .ply, .obj or .glb")
     p.add_argument("--units", choices=("m", "mm"), default="m", help="units of the file's vertices (m)")
     p.add_argument("--samples", type=_positive_int, default=None, help="draw exactly N (default: until converged)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=_seed, default=0)
     p.add_argument("--voxel", type=_positive_float, default=0.02, metavar="M", help="voxel edge in metres (0.02)")
     p.add_argument("--json", action="store_true", help="print the mesh's metrics as JSON")
     p.set_defaults(func=commands.cmd_envelope)
@@ -198,7 +198,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--base", type=float, nargs=4, metavar=("X", "Y", "Z", "YAW"),
                    help="the mount's pose in the cell: metres, yaw in radians (default 0 0 0 0)")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print the results as JSON")
-    p.set_defaults(func=commands.cmd_reach)
+    p.set_defaults(func=reach.cmd_reach)
     p = add("place", "where to mount the arm: base placement for task poses in a cell (exit 1 if some unreached)")
     p.add_argument("robot", metavar="ROBOT|SPEC")
     p.add_argument("tasks", metavar="TASKS", help=".csv (x,y,z,qw,qx,qy,qz[,name][,weight]; world frame) or .npy")
@@ -240,13 +240,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     and the traceback with ``--debug`` or ``MJWS_DEBUG=1``.
     """
     with warnings.catch_warnings():
-        default_show = warnings.showwarning
 
         def show(message: Warning | str, category: type[Warning], *args: Any, **kwargs: Any) -> None:
-            if issubclass(category, MjwsWarning):
-                print(f"mjws: warning: {_one_line(str(message))}", file=sys.stderr)
-            else:
-                default_show(message, category, *args, **kwargs)
+            """Every warning on one line (numpy's too: its source line would be a second, for a user)."""
+            kind = "" if issubclass(category, MjwsWarning) else f"{category.__name__}: "
+            print(f"mjws: warning: {kind}{_one_line(str(message))}", file=sys.stderr)
 
         warnings.showwarning = show
         try:
