@@ -216,7 +216,7 @@ def test_weights_and_names_from_the_task_file(tmp_path) -> None:
         ({"t.csv": "x,y,z,qw,qx,qy,qz\n0.3,0,0.3,1,0,0,0\n"}, ["--scene", "missing.xml"], "missing.xml: cannot read"),
         ({"t.csv": "x,y,z,qw,qx,qy,qz\n0.3,0,0.3,1,0,0,0\n"}, ["--region", "0", "0", "-1", "1"], "an area"),
         ({"t.csv": "x,y,z,qw,qx,qy,qz\n0.3,0,0.3,1,0,0,0\n"}, ["--yaw-steps", "0"], "--yaw-steps"),
-        ({"t.csv": "x,y,z,qw,qx,qy,qz\n0.3,0,0.3,1,0,0,0\n"}, ["--margin-m", "-0.1"], "margin_m must be"),
+        ({"t.csv": "x,y,z,qw,qx,qy,qz\n0.3,0,0.3,1,0,0,0\n"}, ["--margin-m", "-0.1"], "must be a length >= 0"),
         ({"t.csv": "x,y,z,qw,qx,qy,qz\n0.3,0,0.3,1,0,0,0\n"}, ["-o", "result.txt"], "give a .json file"),
         (
             {

@@ -87,6 +87,25 @@ def _frame(text: str) -> int:
     return _integer(text, "a DH frame number")
 
 
+def _finite_float(text: str) -> float:
+    """A finite number of either sign (a coordinate [m], an angle [rad]); ``nan`` and ``inf`` are refused."""
+    try:
+        value = float(text) if text.strip().isascii() else math.nan
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
+    return value
+
+
+def _length(text: str) -> float:
+    """A finite length >= 0 [m]."""
+    value = _finite_float(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be a length >= 0 in metres, got {text!r}")
+    return value
+
+
 def _positive_float(text: str) -> float:
     try:
         value = float(text) if text.strip().isascii() else math.nan
@@ -168,7 +187,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="renders", metavar="DIR", help="output folder (renders/)")
     p.add_argument("--tasks", metavar="TASKS", help="also place each arm for these task poses (as mjws place)")
     p.add_argument("--scene", metavar="CELL.xml", help="the tasks' cell (MJCF; default: the floor z = 0)")
-    p.add_argument("--z", type=float, default=0.0, metavar="Z", help="height of the mount in the cell [m] (0)")
+    p.add_argument("--z", type=_finite_float, default=0.0, metavar="Z", help="height of the mount in the cell [m] (0)")
     p.add_argument(
         "--force", action="store_true", help="replace robot folders and a report.md holding files mjws did not write"
     )
@@ -195,7 +214,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--map", metavar="MAP.npz", help="a dexterity map of this robot (mjws dexterity -o): its index per pose"
     )
     p.add_argument("--scene", metavar="CELL.xml", help="check at --base in this MJCF cell (poses in its world frame)")
-    p.add_argument("--base", type=float, nargs=4, metavar=("X", "Y", "Z", "YAW"),
+    p.add_argument("--base", type=_finite_float, nargs=4, metavar=("X", "Y", "Z", "YAW"),
                    help="the mount's pose in the cell: metres, yaw in radians (default 0 0 0 0)")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.set_defaults(func=reach.cmd_reach)
@@ -204,11 +223,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("tasks", metavar="TASKS", help=".csv (x,y,z,qw,qx,qy,qz[,name][,weight]; world frame) or .npy")
     p.add_argument("--scene", metavar="CELL.xml", help="MJCF of the cell's static geoms (default: the floor z = 0)")
     p.add_argument("--map", metavar="MAP.npz", help="this robot's dexterity map (default: built at its defaults)")
-    p.add_argument("--region", type=float, nargs=4, metavar=("XMIN", "XMAX", "YMIN", "YMAX"),
+    p.add_argument("--region", type=_finite_float, nargs=4, metavar=("XMIN", "XMAX", "YMIN", "YMAX"),
                    help="where the mount may go [m] (default: the tasks' box grown by the arm's reach)")  # fmt: skip
-    p.add_argument("--z", type=float, default=0.0, metavar="Z", help="height of the mounting frame [m] (0)")
+    p.add_argument("--z", type=_finite_float, default=0.0, metavar="Z", help="height of the mounting frame [m] (0)")
     p.add_argument("--yaw-steps", type=_count(1, 3600), default=72, metavar="N", help="yaws tried (72)")
-    p.add_argument("--margin-m", type=float, default=0.0, metavar="M", help="placement error to tolerate [m] (0)")
+    p.add_argument("--margin-m", type=_length, default=0.0, metavar="M", help="placement error to tolerate [m] (0)")
     p.add_argument("--top", type=_count(1, 1000), default=10, metavar="K", help="candidates verified by IK (10)")
     p.add_argument("--seed", type=_seed, default=0)
     p.add_argument("--json", action="store_true", help="print the result as JSON")
