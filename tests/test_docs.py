@@ -256,3 +256,18 @@ def test_the_api_page_renders_every_public_name() -> None:
     listed = re.findall(r"^ {8}- (\w+)\s*$", text, re.MULTILINE)
     assert len(listed) == len(set(listed)), "a name listed twice"
     assert set(listed) == set(mjws.__all__) - {"mjcf"}
+
+
+def test_every_module_has_its_api_section() -> None:
+    """Each module of each package is rendered on its package's API page (a new module is not left out)."""
+    src = ROOT / "src" / "mjws"
+    missing = []
+    for page in sorted((ROOT / "docs" / "api").glob("*.md")):
+        pkg = src / page.stem
+        if not pkg.is_dir():
+            continue
+        text = page.read_text(encoding="utf-8")
+        for mod in sorted(pkg.glob("*.py")):
+            if mod.stem not in ("__init__", "__main__") and f"::: mjws.{page.stem}.{mod.stem}\n" not in text + "\n":
+                missing.append(f"mjws.{page.stem}.{mod.stem}")
+    assert not missing, f"not in docs/api/: {missing}"

@@ -7,7 +7,7 @@ chain is extracted, each stated range must be a range: only a joint with no rang
 :class:`~mjws.errors.SpecError` naming the file and the joint. A URDF is also read by the standard
 library's XML parser (expat: no external entities, entity expansion bounded) for the numbers MuJoCo
 turns into warnings (NaN or infinite origins, axes and masses), each named by its joint or link.
-MuJoCo's warnings while it parses are collected (:func:`mjws._gl.mujoco_warnings`) and, where nothing
+MuJoCo's warnings while it parses are collected (``mjws._gl.mujoco_warnings``) and, where nothing
 is refused, passed on naming the file. A joint coupling (URDF ``<mimic>``) on the chain, or a loop,
 is refused by :func:`check_constraints` once the chain is known.
 
