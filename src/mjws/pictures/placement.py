@@ -109,7 +109,7 @@ def plot_placement(p: Placement, model: CellModel, out_path: str | Path) -> Path
     ax.set_facecolor("#f2f2f2")
     ax.set_xlabel("mount x [m] (world)")
     ax.set_ylabel("mount y [m] (world)")
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize=8, frameon=False)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=3, fontsize=8, frameon=False)
     buf = io.BytesIO()
     fig.savefig(buf, format="png", bbox_inches="tight")
     return atomic_write_bytes(Path(out_path), buf.getvalue())
