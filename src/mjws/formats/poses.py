@@ -21,7 +21,15 @@ from mjws._types import ArrayF
 from mjws.core.arrays import read_npy, real_kind
 from mjws.errors import ArgumentError
 
-__all__ = ["COLUMNS", "MAX_POSES", "MAX_POSITION_M", "check_pose_rows", "load_poses", "poses_to_transforms"]
+__all__ = [
+    "COLUMNS",
+    "MAX_POSES",
+    "MAX_POSITION_M",
+    "check_pose_rows",
+    "csv_number",
+    "load_poses",
+    "poses_to_transforms",
+]
 
 COLUMNS = ("x", "y", "z", "qw", "qx", "qy", "qz")
 MAX_POSES = 10_000_000  # rows of a pose file (0.56 GB as float64)
@@ -82,6 +90,17 @@ def _read_npy(p: Path) -> ArrayF:
     return np.asarray(rows, dtype=np.float64)
 
 
+def csv_number(p: Path, n: int, col: str, text: str) -> float:
+    """The finite number in row ``n``, column ``col`` of the CSV file ``p``; one line naming all three otherwise."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise ArgumentError(f"{p}: row {n}, column {col}: not a number: {text.strip()!r}") from None
+    if not math.isfinite(v):
+        raise ArgumentError(f"{p}: row {n}, column {col}: not a finite number")
+    return v
+
+
 def _read_csv(p: Path) -> ArrayF:
     try:
         with p.open(newline="", encoding="utf-8") as fh:
@@ -97,16 +116,7 @@ def _read_csv(p: Path) -> ArrayF:
                     raise ArgumentError(f"{p}: more than the bound of {MAX_POSES} poses; split the file")
                 if len(row) != 7:
                     raise ArgumentError(f"{p}: row {n}: needs 7 values, got {len(row)}")
-                values = []
-                for col, text in zip(COLUMNS, row, strict=True):
-                    try:
-                        v = float(text)
-                    except ValueError:
-                        raise ArgumentError(f"{p}: row {n}, column {col}: not a number: {text.strip()!r}") from None
-                    if not math.isfinite(v):
-                        raise ArgumentError(f"{p}: row {n}, column {col}: not a finite number")
-                    values.append(v)
-                out.append(values)
+                out.append([csv_number(p, n, col, text) for col, text in zip(COLUMNS, row, strict=True)])
     except UnicodeDecodeError:
         raise ArgumentError(f"{p}: not a UTF-8 text file") from None
     return np.array(out, dtype=np.float64).reshape(-1, 7)

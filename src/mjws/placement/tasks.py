@@ -11,7 +11,6 @@ problem names the file, the row and the column.
 from __future__ import annotations
 
 import csv
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -20,7 +19,7 @@ import numpy.typing as npt
 
 from mjws._types import ArrayF
 from mjws.errors import ArgumentError
-from mjws.formats.poses import COLUMNS, check_pose_rows, load_poses, poses_to_transforms
+from mjws.formats.poses import COLUMNS, check_pose_rows, csv_number, load_poses, poses_to_transforms
 
 __all__ = ["Tasks", "as_tasks", "load_tasks"]
 
@@ -99,9 +98,9 @@ def load_tasks(path: str | Path) -> Tasks:
         if len(row) != len(header):
             raise ArgumentError(f"{p}: row {n}: needs {len(header)} values, got {len(row)}")
         for k, c in enumerate(COLUMNS):
-            values[n - 1, k] = _number(p, n, c, row[col[c]])
+            values[n - 1, k] = csv_number(p, n, c, row[col[c]])
         if "weight" in col:
-            w = _number(p, n, "weight", row[col["weight"]])
+            w = csv_number(p, n, "weight", row[col["weight"]])
             if w < 0:
                 raise ArgumentError(f"{p}: row {n}, column weight: must be >= 0, got {w:g}")
             weights[n - 1] = w
@@ -111,16 +110,6 @@ def load_tasks(path: str | Path) -> Tasks:
     if not weights.sum() > 0:
         raise ArgumentError(f"{p}: column weight: every weight is 0")
     return Tasks(poses_to_transforms(values), tuple(names), weights, str(p))
-
-
-def _number(p: Path, n: int, col: str, text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise ArgumentError(f"{p}: row {n}, column {col}: not a number: {text.strip()!r}") from None
-    if not math.isfinite(v):
-        raise ArgumentError(f"{p}: row {n}, column {col}: not a finite number")
-    return v
 
 
 def as_tasks(tasks: Tasks | str | Path | npt.ArrayLike) -> Tasks:
