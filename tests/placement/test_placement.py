@@ -62,9 +62,9 @@ def _fresh_contacts(cell_xml: str, robot: mjws.Robot, base: np.ndarray, q: np.nd
     arm.nkey = spec.nkey
     yaw = base[3]
     frame = spec.worldbody.add_frame(pos=base[:3], quat=[math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)])
-    frame.attach_body(arm.worldbody.bodies[0], "a/", "")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # MuJoCo's note that the cell keeps its own options
+        frame.attach_body(arm.worldbody.bodies[0], "a/", "")
         m = spec.compile()
     d = mujoco.MjData(m)
     adr = [m.jnt_qposadr[m.joint(f"a/joint{k + 1}").id] for k in range(robot.dof)]
