@@ -22,10 +22,6 @@ if TYPE_CHECKING:
 __all__ = ["Placement"]
 
 
-def _pair(pair: tuple[str, str] | None) -> list[str] | None:
-    return None if pair is None else [pair[0], pair[1]]
-
-
 def _base(b: ArrayF) -> dict[str, float]:
     return {"x": float(b[0]), "y": float(b[1]), "z": float(b[2]), "yaw_rad": float(b[3])}
 
@@ -86,15 +82,7 @@ class Placement:
              "worst_manipulability": float(worst[i])}
             for i in (int(r) for r in rank)
         ]  # fmt: skip
-        per_task = [
-            {"task": t + 1, "name": tasks.names[t], "reached": bool(reached[t]),
-             "q": [float(v) for v in ver.q[b, t]], "pos_err_m": float(ver.pos_err_m[b, t]),
-             "rot_err_rad": float(ver.rot_err_rad[b, t]),
-             "collision_free": bool(ver.collision_free[b, t]) if ver.solved[b, t] else None,
-             "contact": _pair(ver.contact[b][t]),
-             "manipulability": float(ver.manipulability[b, t])}
-            for t in range(len(tasks))
-        ]  # fmt: skip
+        per_task = [{"task": t + 1, "name": tasks.names[t], **ver.record(b, t)} for t in range(len(tasks))]
         best = {**_base(bases[b]), "coverage": float(coverage[b]), "coverage_at_margin": coverage_at_margin,
                 "reached": int(reached.sum()), "tasks": len(tasks), "margin_m": margin_m,
                 "rank_by": rank_by}  # fmt: skip

@@ -30,7 +30,7 @@ import numpy.typing as npt
 
 from mjws._types import ArrayF
 from mjws.core.limits import check_int, check_memory, check_positive
-from mjws.dexterity.inverse import held, orientation_rows, orientation_table
+from mjws.dexterity.inverse import held, orientation_rows, orientation_table, vertical_axis
 from mjws.dexterity.map import DexterityMap
 from mjws.errors import ArgumentError
 from mjws.formats.load import as_robot
@@ -75,8 +75,8 @@ def _check_region(region: Any) -> tuple[float, float, float, float]:
 
 
 def _yaw_invariant(dmap: DexterityMap) -> bool:
-    ax = np.asarray(dmap.axis)
-    return dmap.symmetry == "revolution" and abs(abs(ax[5]) - 1) < 1e-12 and abs(ax[0]) + abs(ax[1]) < 1e-12
+    """A map of revolution about a vertical joint 1 through the mount: nothing depends on the yaw."""
+    return dmap.symmetry == "revolution" and vertical_axis(dmap)
 
 
 def _scores(dmap: DexterityMap, tasks: Tasks, xs: ArrayF, ys: ArrayF, z: float, yaws: ArrayF, margin: float) -> ArrayF:
@@ -210,8 +210,11 @@ def place_base(
                             "(move the region or the mount height)")  # fmt: skip
     w = tasks.weights / tasks.weights.sum()
 
+    def bases_of(cands: list[tuple[int, int, int]]) -> ArrayF:
+        return np.array([[xs_in[i], ys_in[j2], z, yaws[j]] for j, i, j2 in cands])
+
     def verify(cands: list[tuple[int, int, int]]) -> Verified:
-        b = np.array([[xs_in[i], ys_in[j2], z, yaws[j]] for j, i, j2 in cands])
+        b = bases_of(cands)
         return verify_bases(robot, model, tasks.poses, b, pos_tol=pos_tol, rot_tol=rot_tol, seed=seed,
                             length_m=dmap.length_m, prior=dmap.inverse(tasks.poses, b, MAP_MARGIN))  # fmt: skip
 
@@ -228,7 +231,7 @@ def place_base(
         near += [((j - 1) % len(yaws), i, j2), ((j + 1) % len(yaws), i, j2)]  # and the next yaws, in place
         near = [c for c in dict.fromkeys(near) if c not in seen]
         seen.update(near)
-        near = [c for c in near if model.base_overlap(np.array([xs_in[c[1]], ys_in[c[2]], z, yaws[c[0]]])) is None]
+        near = [c for c, b in zip(near, bases_of(near), strict=True) if model.base_overlap(b) is None]
         if not near:
             break
         parts.append(verify(near))
@@ -236,7 +239,7 @@ def place_base(
         if int(_rank(Verified.concat(parts), w)[0]) < len(picked) - len(near):
             break  # no neighbour is better: the best is a local optimum of the verified coverage
     ver = Verified.concat(parts)
-    bases = np.array([[xs_in[i], ys_in[j2], z, yaws[j]] for j, i, j2 in picked])
+    bases = bases_of(picked)
     rank = _rank(ver, w)
     coverage = ver.reached.astype(float) @ w
     worst = _worst(ver)

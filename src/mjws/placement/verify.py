@@ -16,13 +16,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from mjws._types import ArrayF
 from mjws.dexterity.ik import solve_ik
-from mjws.dexterity.inverse import base_transforms
+from mjws.dexterity.inverse import base_relative
 from mjws.jit.streams import random_configurations
 from mjws.kinematics.robot import Robot
 from mjws.placement.cell import CellModel
@@ -70,6 +71,20 @@ class Verified:
         """Solved and contact-free."""
         return self.solved & self.collision_free
 
+    def record(self, b: int, t: int) -> dict[str, Any]:
+        """Task ``t`` at base ``b`` as JSON: ``reached``, ``q``, ``pos_err_m``, ``rot_err_rad``, ``collision_free``
+        (None where IK found no solution), ``contact`` (the pair, or None), ``manipulability``."""
+        pair = self.contact[b][t]
+        return {
+            "reached": bool(self.reached[b, t]),
+            "q": [float(v) for v in self.q[b, t]],
+            "pos_err_m": float(self.pos_err_m[b, t]),
+            "rot_err_rad": float(self.rot_err_rad[b, t]),
+            "collision_free": bool(self.collision_free[b, t]) if self.solved[b, t] else None,
+            "contact": None if pair is None else [pair[0], pair[1]],
+            "manipulability": float(self.manipulability[b, t]),
+        }
+
     @staticmethod
     def concat(parts: list[Verified]) -> Verified:
         """The bases of several batches as one."""
@@ -101,7 +116,7 @@ def verify_bases(
     restarts instead of :data:`RESTARTS` (the map misses a few reachable poses, so they are still tried).
     """
     K, T = len(bases), len(tasks)
-    local = np.matmul(np.linalg.inv(base_transforms(bases))[:, None], tasks[None]).reshape(-1, 4, 4)
+    local = base_relative(bases, tasks)
     n = K * T
     q = np.tile(robot.home, (n, 1))
     home = robot.fk(robot.home)
