@@ -213,11 +213,11 @@ def test_weights_and_names_from_the_task_file(tmp_path) -> None:
             ["--scene", "cell.xml"],
             "cell.xml: MuJoCo cannot read the cell",
         ),
-        ({"t.csv": "x,y,z,qw,qx,qy,qz\n0.3,0,0.3,1,0,0,0\n"}, ["--scene", "missing.xml"], "missing.xml: cannot read"),
+        ({"t.csv": "x,y,z,qw,qx,qy,qz\n0.3,0,0.3,1,0,0,0\n"}, ["--scene", "missing.xml"], "missing.xml: no such file"),
         ({"t.csv": "x,y,z,qw,qx,qy,qz\n0.3,0,0.3,1,0,0,0\n"}, ["--region", "0", "0", "-1", "1"], "an area"),
         ({"t.csv": "x,y,z,qw,qx,qy,qz\n0.3,0,0.3,1,0,0,0\n"}, ["--yaw-steps", "0"], "--yaw-steps"),
         ({"t.csv": "x,y,z,qw,qx,qy,qz\n0.3,0,0.3,1,0,0,0\n"}, ["--margin-m", "-0.1"], "must be a length >= 0"),
-        ({"t.csv": "x,y,z,qw,qx,qy,qz\n0.3,0,0.3,1,0,0,0\n"}, ["-o", "result.txt"], "give a .json file"),
+        ({"t.csv": "x,y,z,qw,qx,qy,qz\n0.3,0,0.3,1,0,0,0\n"}, ["-o", "result.txt"], "give a path ending in .json"),
         (
             {
                 "t.csv": "x,y,z,qw,qx,qy,qz\n0.3,0,0.3,1,0,0,0\n",

@@ -52,8 +52,29 @@ def check_dexterity(args: argparse.Namespace) -> None:
 
 def check_reach(args: argparse.Namespace) -> None:
     check_input_file(args.poses)
-    if args.map:
-        check_input_file(args.map)
+    for path in (args.map, args.scene):
+        if path:
+            check_input_file(path)
+
+
+def check_place(args: argparse.Namespace) -> None:
+    """``mjws place``: the task, cell and map files regular; ``-o`` a ``.json`` that is no input; the pictures'
+    names free (``-o`` may go into the ``--plots`` folder, which the run creates)."""
+    for path in (args.tasks, args.map, args.scene):
+        if path:
+            check_input_file(path)
+    inputs = [*robot_inputs(args.robot), args.tasks, args.map, args.scene]
+    plots = Path(args.plots) if args.plots else None
+    if plots is not None:
+        from mjws.pictures.placement import PICTURES
+
+        check_output_dir(plots)
+        for name in PICTURES:
+            check_output_file(plots / name, inputs=inputs, parent_made=True)
+    if args.output:
+        into_plots = plots is not None and Path(args.output).parent.resolve() == plots.resolve()
+        check_output_file(args.output, inputs=inputs, suffixes=(".json",), what="the placement result",
+                          parent_made=into_plots)  # fmt: skip
 
 
 def check_build(args: argparse.Namespace, robot: Robot, out: str | Path) -> None:

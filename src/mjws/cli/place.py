@@ -9,7 +9,8 @@ from typing import Any
 
 import numpy as np
 
-from mjws.core.io import check_output_dir, check_output_file, json_text
+from mjws.cli import checks
+from mjws.core.io import json_text
 from mjws.dexterity.map import DexterityMap
 from mjws.errors import ArgumentError
 from mjws.formats.load import load_robot
@@ -22,31 +23,18 @@ from mjws.placement.verify import verify_bases
 __all__ = ["cmd_place", "reach_at_base"]
 
 
-def _check_json_output(path: str | None) -> None:
-    if path is None:
-        return
-    if Path(path).suffix.lower() != ".json":
-        raise ArgumentError(f"{path}: the placement result is JSON: give a .json file")
-    check_output_file(path)
-
-
 def cmd_place(args: argparse.Namespace) -> int:
+    checks.check_place(args)  # before any work: inputs regular files, outputs no input, the right suffix
     robot = load_robot(args.robot)
     tasks = load_tasks(args.tasks)
     cell = load_cell(args.scene)
-    if args.plots:
-        check_output_dir(args.plots)
-        Path(args.plots).mkdir(parents=True, exist_ok=True)  # so that -o may go into it
-    _check_json_output(args.output)
-    inputs = [p for p in (args.tasks, args.scene, args.map, args.robot) if p and Path(p).is_file()]
-    if args.output and Path(args.output).exists() and any(Path(args.output).samefile(p) for p in inputs):
-        raise ArgumentError(f"{args.output}: is one of the inputs; the result would replace it")
     dmap = DexterityMap.load(args.map) if args.map else None
     if dmap is not None:
         check_map(dmap, robot, args.map)
     p = place_base(robot, tasks, cell, dmap=dmap, region=args.region, z=args.z, yaw_steps=args.yaw_steps,
                    margin_m=args.margin_m, top=args.top, seed=args.seed)  # fmt: skip
     if args.output:
+        Path(args.output).parent.mkdir(parents=True, exist_ok=True)  # the --plots folder, where -o goes into it
         p.save(args.output)
     if args.plots:
         from mjws.pictures.placement import write_placement_pictures
@@ -86,12 +74,6 @@ def reach_at_base(args: argparse.Namespace, robot: Any, T: np.ndarray) -> tuple[
                        rot_tol=math.radians(args.rot_tol))  # fmt: skip
     out = []
     for t in range(len(T)):
-        out.append({
-            "reachable": bool(ver.reached[0, t]),
-            "q": [float(v) for v in ver.q[0, t]],
-            "pos_err_m": float(ver.pos_err_m[0, t]),
-            "rot_err_rad": float(ver.rot_err_rad[0, t]),
-            "collision_free": bool(ver.collision_free[0, t]) if ver.solved[0, t] else None,
-            "contact": None if ver.contact[0][t] is None else list(ver.contact[0][t] or ()),
-        })  # fmt: skip
+        rec = ver.record(0, t)
+        out.append({"reachable": rec.pop("reached"), **rec})  # mjws reach's key, then the placement's
     return out, ver.reached[0]

@@ -34,7 +34,9 @@ if TYPE_CHECKING:
     from mjws.placement.cell import CellModel
     from mjws.placement.result import Placement
 
-__all__ = ["animate_placement", "plot_placement", "render_placement", "write_placement_pictures"]
+__all__ = ["PICTURES", "animate_placement", "plot_placement", "render_placement", "write_placement_pictures"]
+
+PICTURES = ("placement_map.png", "placement_render.png", "placement.mp4")  # what write_placement_pictures writes
 
 _GREEN = np.array([0.15, 0.7, 0.25, 1.0], np.float32)
 _RED = np.array([0.85, 0.15, 0.15, 1.0], np.float32)
@@ -225,12 +227,12 @@ def write_placement_pictures(p: Placement, out_dir: str | Path) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     model = p.cell.model(p.robot)
     written = [
-        plot_placement(p, model, out / "placement_map.png"),
-        render_placement(p, model, out / "placement_render.png"),
+        plot_placement(p, model, out / PICTURES[0]),
+        render_placement(p, model, out / PICTURES[1]),
     ]
     try:
         import imageio_ffmpeg  # noqa: F401
     except ImportError:
         return written
-    written.append(animate_placement(p, model, out / "placement.mp4"))
+    written.append(animate_placement(p, model, out / PICTURES[2]))
     return written
