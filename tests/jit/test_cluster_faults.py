@@ -215,3 +215,31 @@ def test_ctrl_c_with_a_local_cluster_exits_130_without_dask_tracebacks() -> None
     _, err = _interrupt(proc)
     assert proc.returncode == 130, (proc.returncode, err)
     assert err.strip() == "mjws: interrupted", err
+
+
+def test_loop_callback_tracebacks_are_silenced_while_the_cli_holds_a_client() -> None:
+    """tornado's log of a failing IO-loop callback (what distributed's cancel callback can produce when Ctrl-C
+    lands mid-call, a race the Ctrl-C test meets now and then) is dropped inside quiet_callbacks, kept outside,
+    and the logger's level is restored."""
+    import logging
+
+    from mjws.jit.cluster import quiet_callbacks
+
+    log = logging.getLogger("tornado.application")
+    seen: list[str] = []
+
+    class Keep(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            seen.append(record.getMessage())
+
+    handler = Keep()
+    log.addHandler(handler)
+    before = log.level
+    try:
+        with quiet_callbacks():
+            log.error("Exception in callback inside")
+        log.error("Exception in callback outside")
+    finally:
+        log.removeHandler(handler)
+    assert seen == ["Exception in callback outside"]
+    assert log.level == before

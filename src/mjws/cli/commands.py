@@ -119,15 +119,16 @@ def _client(scheduler: str | None) -> Iterator[Any]:
     if scheduler is None:
         yield None
         return
-    from mjws.jit.cluster import connect, shutdown
+    from mjws.jit.cluster import connect, quiet_callbacks, shutdown
 
-    client = connect(scheduler)
-    try:
-        yield client
-    except BaseException:  # Ctrl-C or an error: closed without Dask's own tracebacks and log lines
-        shutdown(client, quiet=True)
-        raise
-    shutdown(client)
+    with quiet_callbacks():
+        client = connect(scheduler)
+        try:
+            yield client
+        except BaseException:  # Ctrl-C or an error: closed without Dask's own tracebacks and log lines
+            shutdown(client, quiet=True)
+            raise
+        shutdown(client)
 
 
 def cmd_workspace(args: argparse.Namespace) -> int:

@@ -30,8 +30,8 @@ from typing import Any, TypeVar
 
 from mjws.errors import ArgumentError
 
-__all__ = ["CHUNK", "call_size", "chunks", "connect", "connect_timeout", "dask_setup", "map_chunks", "result_timeout",
-           "shutdown", "workers"]  # fmt: skip
+__all__ = ["CHUNK", "call_size", "chunks", "connect", "connect_timeout", "dask_setup", "map_chunks", "quiet_callbacks",
+           "result_timeout", "shutdown", "workers"]  # fmt: skip
 
 T = TypeVar("T")
 
@@ -155,6 +155,24 @@ def connect(scheduler: str) -> Any:
     exc = box.get("error")
     reason = str(exc).strip().splitlines()[0] if exc is not None and str(exc).strip() else type(exc).__name__
     raise ArgumentError(f"--scheduler {scheduler}: cannot connect ({reason})")
+
+
+@contextlib.contextmanager
+def quiet_callbacks() -> Iterator[None]:
+    """While a client is in use by the CLI: tornado's tracebacks of exceptions in IO-loop callbacks silenced.
+
+    When Ctrl-C lands in the middle of a call, distributed's own cancel callback can fail in the loop's thread
+    (a ``NameError`` inside ``distributed.utils.sync``) and tornado logs it as a traceback — before the
+    interrupt reaches :func:`shutdown`'s quiet mode, so setting the level there is too late. A call that fails
+    still raises in its caller; only the loop's own log of it is dropped.
+    """
+    log = logging.getLogger("tornado.application")
+    level = log.level
+    log.setLevel(logging.CRITICAL + 1)
+    try:
+        yield
+    finally:
+        log.setLevel(level)
 
 
 def shutdown(client: Any, *, quiet: bool = False) -> None:
