@@ -126,7 +126,10 @@ def connect(scheduler: str) -> Any:
             with _sigint_ignored(), warnings.catch_warnings():
                 # another cluster on Dask's default HTTP port 8787 only moves this one's to a free port
                 warnings.filterwarnings("ignore", message=r"Port \d+ is already in use", category=UserWarning)
-                quiet = {"dashboard_address": None, "silence_logs": logging.ERROR, "preload": [__name__]}
+                # The workers' own log lines only at CRITICAL: a worker reports its peers' closed connections
+                # as ERROR tracebacks when Ctrl-C ends the cluster mid-transfer; a failing task still raises
+                # in the client, as one line.
+                quiet = {"dashboard_address": None, "silence_logs": logging.CRITICAL, "preload": [__name__]}
                 cluster = LocalCluster(n_workers=int(text), threads_per_worker=1, processes=True, **quiet)
                 client = Client(cluster)
         except KeyboardInterrupt:
