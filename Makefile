@@ -14,7 +14,7 @@ export NO_MKDOCS_2_WARNING ?= 1
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test,video,dask,docs]'
+	$(BIN)/python -m pip install --quiet -e '.[test,video,dask,docs,view]'
 	touch $(STAMP)
 
 study: $(STAMP)

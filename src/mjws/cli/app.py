@@ -25,7 +25,7 @@ from mjws._version import __version__
 
 # MuJoCo picks its GL backend at import time: mjws._gl (imported first by the package)
 # defaults MUJOCO_GL to egl and disarms an unusable value; matplotlib gets Agg.
-from mjws.cli import commands, place, reach
+from mjws.cli import commands, place, reach, view
 from mjws.core.limits import MAX_CHECK_SAMPLES, MAX_SAMPLES, MAX_SEED, MAX_TARGETS
 from mjws.errors import MjwsError, MjwsWarning
 
@@ -234,6 +234,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", metavar="RESULT.json", help="write the result as JSON")
     p.add_argument("--plots", metavar="DIR", help="placement_map.png, placement_render.png, placement.mp4")
     p.set_defaults(func=place.cmd_place)
+    p = add("view", "the live 3-D viewer in the browser (viser): joints, envelope, map, cell, tasks, placement")
+    p.add_argument("robot", metavar="ROBOT|SPEC|URDF|MJCF")
+    p.add_argument("--map", metavar="MAP.npz", help="this robot's dexterity map (mjws dexterity -o)")
+    p.add_argument("--envelope", action="store_true", help="sample the workspace and show its envelope")
+    p.add_argument("--samples", type=_positive_int, default=None, help="for --envelope (default: until converged)")
+    p.add_argument("--tasks", metavar="TASKS", help="task poses (.csv or .npy, world frame)")
+    p.add_argument("--scene", metavar="CELL.xml", help="the cell's MJCF (static geoms)")
+    p.add_argument("--placement", metavar="RESULT.json", help="a placement (mjws place -o): its base, IK per task")
+    p.add_argument("--port", type=_count(0, 65535), default=8080, help="port (8080; the next free one if taken)")
+    p.add_argument("--host", default="127.0.0.1", help="address to listen on (127.0.0.1: this machine only)")
+    p.set_defaults(func=view.cmd_view)
     return parser
 
 

@@ -5,6 +5,7 @@ Which module for what:
 
 * :mod:`~mjws.study.runner` — :func:`run_study`, per robot and for the folder as a whole;
 * :mod:`~mjws.study.report` — the Markdown report;
+* :mod:`~mjws.study.html` — ``report.html``: the report as one self-contained page with each arm in 3-D;
 * :mod:`~mjws.study.outputs` — what mjws wrote in the output folder (manifests), what it may replace, stale folders;
 * :mod:`~mjws.study.claims` — published figures and the paper's errata, data only.
 """

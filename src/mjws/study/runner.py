@@ -7,7 +7,8 @@ mounting frame), the data-sheet drawings ``envelope_{side,top}.{png,svg,pdf}``, 
 ``dexterity_{index,manipulability,condition}.png`` and ``render_dexterity.png``, ``metrics.json`` (with
 the envelope, the drawing's dimensions and the map's metrics) and ``crosscheck.json``; ``DIR/report.md``
 gathers it all with the DH tables, the vendors' claims beside the computed values and the paper's
-errata. With task poses (``tasks=``, ``mjws study --tasks``) each arm is also placed for them in the cell
+errata, and ``DIR/report.html`` is the same report as one page that opens offline, each arm in 3-D
+(:mod:`mjws.study.html`). With task poses (``tasks=``, ``mjws study --tasks``) each arm is also placed for them in the cell
 (``placement.json``, ``placement_map.png``, ``placement_render.png``, ``placement.mp4``; the report's
 placement section). Every file is written atomically. Without OpenGL the renders are skipped with a
 one-line reason and everything else is written. Every output is checked before any work, and a
@@ -50,6 +51,7 @@ from mjws.placement.tasks import Tasks, as_tasks
 from mjws.spec.catalog import list_robots
 from mjws.study import outputs
 from mjws.study.claims import CLAIMS, PAPER_FRAME
+from mjws.study.html import check_html, write_study_html
 from mjws.study.report import format_report
 from mjws.workspace.envelope import Envelope
 from mjws.workspace.result import Workspace
@@ -135,7 +137,9 @@ def run_study(
     names = [r.name for r in loaded]
     if len(set(names)) < len(names):
         raise ArgumentError(f"two robots named {sorted(n for n in names if names.count(n) > 1)[0]!r} in one study")
-    outputs.check_out(out, names, [p for r in args for p in robot_inputs(r)], force=force)  # before any work
+    inputs = [p for r in args for p in robot_inputs(r)]
+    outputs.check_out(out, names, inputs, force=force)  # before any work
+    check_html(out, inputs, force=force)
     for robot in loaded:  # every spec loaded, built and compiled before any work
         compile_model(robot)
     out.mkdir(parents=True, exist_ok=True)
@@ -169,6 +173,7 @@ def run_study(
         results.append(result)
     report_text = format_report(results, samples=samples, seed=seed) + _others(out, names)
     report = atomic_write_text(out / "report.md", outputs.report_text(report_text))
+    write_study_html(report, results)
     return StudyResult(out, results, report)
 
 
