@@ -75,7 +75,8 @@ def test_view_slider_moves_flange_to_fk(chromium: Any, dmap_path: Path) -> None:
         # the arm's meshes: every visual geom of the generated model, with its vertices
         parts = arm_parts(robot)
         counts = page.evaluate("""names => names.map(n => { const o = window.__viserMutable.nodeRefFromName[n];
-            let k = null; if (o) o.traverse(c => { if (c.isMesh && k === null) k = c.geometry.attributes.position.count; });
+            let k = null;
+            if (o) o.traverse(c => { if (c.isMesh && k === null) k = c.geometry.attributes.position.count; });
             return k; })""", [f"/arm/frame{p.frame}/geom{i}" for i, p in enumerate(parts)])  # fmt: skip
         assert counts == [len(p.vertices) for p in parts]
 
@@ -98,7 +99,8 @@ def test_view_slider_moves_flange_to_fk(chromium: Any, dmap_path: Path) -> None:
         # the map's toggle: the cells go, and come back as the selection the server made
         shown = viewer.map_selection().sum()
         assert page.evaluate(_SHOWN, "/arm/map") == [True, shown] and shown > 100
-        click = """() => { const l = Array.from(document.querySelectorAll('label')).find(l => l.innerText === 'dexterity map');
+        click = """() => { const labels = Array.from(document.querySelectorAll('label'));
+                              const l = labels.find(l => l.innerText === 'dexterity map');
                               document.getElementById(l.htmlFor).click(); }"""  # (Playwright's click waits ~20 s here)
         page.evaluate(click)
         _until(lambda: page.evaluate(_SHOWN, "/arm/map")[0] is False, "the map hidden")

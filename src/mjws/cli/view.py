@@ -18,6 +18,10 @@ __all__ = ["cmd_view", "start_viewer"]
 LOOPBACK = ("127.0.0.1", "localhost", "::1")
 
 
+def _found(path: str | None) -> str | None:
+    return path if path and Path(path).is_file() else None
+
+
 def _inputs(args: argparse.Namespace) -> dict[str, Any]:
     """Every input read and checked (before the server starts): the arm and what is to be shown with it."""
     from mjws.dexterity.map import DexterityMap
@@ -33,14 +37,15 @@ def _inputs(args: argparse.Namespace) -> dict[str, Any]:
     placement = load_placement(args.placement, robot) if args.placement else None
     tasks_file, scene_file = args.tasks, args.scene
     if placement is not None:  # the files the placement names, where they are found from here
-        tasks_file = tasks_file or (placement.tasks_file if placement.tasks_file and Path(placement.tasks_file).is_file() else None)  # fmt: skip
-        scene_file = scene_file or (placement.scene_file if placement.scene_file and Path(placement.scene_file).is_file() else None)  # fmt: skip
+        tasks_file = tasks_file or _found(placement.tasks_file)
+        scene_file = scene_file or _found(placement.scene_file)
     dmap = DexterityMap.load(args.map, robot) if args.map else None
     tasks = load_tasks(tasks_file) if tasks_file else None
     reached = None
     if tasks is not None and placement is not None:
         if len(placement.reached) != len(tasks):
-            raise ArgumentError(f"{args.placement}: {len(placement.reached)} tasks, but {tasks_file} holds {len(tasks)}")
+            raise ArgumentError(f"{args.placement}: {len(placement.reached)} tasks, but {tasks_file} holds "
+                                f"{len(tasks)}")  # fmt: skip
         reached = list(placement.reached)
     elif tasks is not None and dmap is not None:  # the mount at the world's origin: task poses are mounting-frame
         reached = [bool(r) for r in np.atleast_1d(dmap.reached(tasks.poses))]

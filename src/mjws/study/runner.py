@@ -8,7 +8,8 @@ mounting frame), the data-sheet drawings ``envelope_{side,top}.{png,svg,pdf}``, 
 the envelope, the drawing's dimensions and the map's metrics) and ``crosscheck.json``; ``DIR/report.md``
 gathers it all with the DH tables, the vendors' claims beside the computed values and the paper's
 errata, and ``DIR/report.html`` is the same report as one page that opens offline, each arm in 3-D
-(:mod:`mjws.study.html`). With task poses (``tasks=``, ``mjws study --tasks``) each arm is also placed for them in the cell
+(:mod:`mjws.study.html`). With task poses (``tasks=``, ``mjws study --tasks``) each arm is also placed
+for them in the cell
 (``placement.json``, ``placement_map.png``, ``placement_render.png``, ``placement.mp4``; the report's
 placement section). Every file is written atomically. Without OpenGL the renders are skipped with a
 one-line reason and everything else is written. Every output is checked before any work, and a

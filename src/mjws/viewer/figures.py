@@ -134,8 +134,9 @@ def scene_figure(
     if tasks is not None and len(tasks):
         ok = np.ones(len(tasks), dtype=bool) if reached is None else np.asarray(reached, dtype=bool)
         p = np.asarray(tasks)[:, :3, 3]
+        colour = np.where(ok, "rgb(30,160,60)", "rgb(220,40,40)")
         traces.append(go.Scatter3d(x=p[:, 0], y=p[:, 1], z=p[:, 2], mode="markers", name="tasks",
-                                   marker={"size": 4, "color": np.where(ok, "rgb(30,160,60)", "rgb(220,40,40)")}))  # fmt: skip
+                                   marker={"size": 4, "color": colour}))  # fmt: skip
     fig = go.Figure(traces)
     fig.update_layout(
         title={"text": title} if title else None, height=640, margin={"l": 0, "r": 0, "t": 40 if title else 0, "b": 0},

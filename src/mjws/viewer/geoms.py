@@ -145,7 +145,8 @@ def cell_parts(cell: Cell) -> list[Part]:
             continue  # MuJoCo's viewer hides groups 3-5 by default; rgba alpha 0 is invisible
         v, f = geom_mesh(model, g)
         if len(f):
-            parts.append(Part(_name(model, g), v, f, _rgba(model, g), None, _pose(data.geom_xpos[g], data.geom_xmat[g])))
+            T = _pose(data.geom_xpos[g], data.geom_xmat[g])
+            parts.append(Part(_name(model, g), v, f, _rgba(model, g), None, T))
     return parts
 
 

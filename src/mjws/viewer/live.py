@@ -106,12 +106,13 @@ def base_pose(base: npt.ArrayLike) -> ArrayF:
     return T
 
 
-def _wxyz_pos(T: ArrayF) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    return tuple(float(v) for v in matrix_to_quat(T[:3, :3])), tuple(float(v) for v in T[:3, 3])
+def _wxyz_pos(T: ArrayF) -> tuple[ArrayF, ArrayF]:
+    """viser's ``wxyz`` and ``position`` of a pose (float64: they travel as such into the page)."""
+    return np.asarray(matrix_to_quat(T[:3, :3]), dtype=np.float64), np.array(T[:3, 3], dtype=np.float64)
 
 
 def _rgb(rgba: ArrayF) -> tuple[int, int, int]:
-    r, g, b = (int(round(255 * float(c))) for c in rgba[:3])
+    r, g, b = (round(255 * float(c)) for c in rgba[:3])
     return (r, g, b)
 
 
@@ -161,7 +162,7 @@ class Viewer:
                 unit = "m" if robot.joints[robot.free[j]].type == "prismatic" else "rad"
                 s = gui.add_slider(f"{name} ({unit})", min=float(lo), max=float(hi), step=(hi - lo) / 1000.0,
                                    initial_value=float(self.q[j]))  # fmt: skip
-                s.on_update(lambda _e, j=j, s=s: self.set_joint(j, s.value))
+                s.on_update(self._joint_callback(j, s))
                 self.sliders.append(s)
             gui.add_button("Home").on_click(lambda _e: self.set_q(robot.home, sliders=True))
         if dmap is not None:
@@ -169,7 +170,7 @@ class Viewer:
         with gui.add_folder("Show"):
             for name in self.layers:
                 box = gui.add_checkbox(name, initial_value=True)
-                box.on_update(lambda _e, name=name, box=box: self.show(name, box.value))
+                box.on_update(self._layer_callback(name, box))
         if dmap is not None:
             self._map_controls(gui)
         if placement is not None:
@@ -183,11 +184,18 @@ class Viewer:
         server.initial_camera.position = tuple(top + W[:3, :3] @ np.array([1.6, 1.6, 1.0]) * reach)
         self.set_q(self.q)
 
+    def _joint_callback(self, j: int, slider: Any) -> Any:
+        return lambda _event: self.set_joint(j, slider.value)
+
+    def _layer_callback(self, name: str, box: Any) -> Any:
+        return lambda _event: self.show(name, box.value)
+
     def _mesh(self, name: str, p: Part) -> Any:
         wxyz, pos = _wxyz_pos(p.local)
-        return self.server.scene.add_mesh_simple(name, p.vertices.astype(np.float32), p.faces.astype(np.uint32),
-                                                 color=_rgb(p.rgba), opacity=float(p.rgba[3]) if p.rgba[3] < 1 else None,
-                                                 wxyz=wxyz, position=pos)  # fmt: skip
+        opacity = float(p.rgba[3]) if p.rgba[3] < 1 else None
+        v, f = p.vertices.astype(np.float32), p.faces.astype(np.uint32)
+        scene = self.server.scene
+        return scene.add_mesh_simple(name, v, f, color=_rgb(p.rgba), opacity=opacity, wxyz=wxyz, position=pos)
 
     def _tasks(self, tasks: ArrayF, reached: Sequence[bool] | None, size: float) -> None:
         handles = []
@@ -267,7 +275,7 @@ class Viewer:
         if sliders:
             for s, v in zip(self.sliders, qa, strict=True):
                 if s.value != float(v):
-                    s.value = float(v)  # its callback finds the arm already there
+                    s.value = float(v)  # type: ignore[misc]  # (settable in viser); its callback finds the arm there
 
     def at_task(self, t: int) -> None:
         """Puts the arm in the placement's IK configuration of task ``t`` (0-based; -1: home)."""
