@@ -75,6 +75,7 @@ nav:
       - Envelope and data sheet: envelope.md
       - Base placement (mjws place): placement.md
       - The study: study.md
+      - Looking around in 3-D (mjws view, report.html): viewer.md
       - The committed report: renders/report.md
   - Performance: performance.md
   - On a cluster (Dask): cluster.md
@@ -91,6 +92,7 @@ nav:
       - mjws.dexterity: api/dexterity.md
       - mjws.placement: api/placement.md
       - mjws.pictures: api/pictures.md
+      - mjws.viewer: api/viewer.md
       - mjws.study: api/study.md
       - mjws.cli: api/cli.md
       - mjws.errors: api/errors.md

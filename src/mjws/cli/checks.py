@@ -69,7 +69,7 @@ def check_place(args: argparse.Namespace) -> None:
         from mjws.pictures.placement import PICTURES
 
         check_output_dir(plots)
-        for name in PICTURES:
+        for name in (*PICTURES, "report.html"):
             check_output_file(plots / name, inputs=inputs, parent_made=True)
     if args.output:
         into_plots = plots is not None and Path(args.output).parent.resolve() == plots.resolve()

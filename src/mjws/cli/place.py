@@ -38,8 +38,10 @@ def cmd_place(args: argparse.Namespace) -> int:
         p.save(args.output)
     if args.plots:
         from mjws.pictures.placement import write_placement_pictures
+        from mjws.viewer.placement_page import write_placement_html
 
-        for path in write_placement_pictures(p, args.plots):
+        pictures = write_placement_pictures(p, args.plots)
+        for path in [*pictures, write_placement_html(p, args.plots, pictures)]:
             if not args.json:
                 print(path)
     if args.json:

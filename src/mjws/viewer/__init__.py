@@ -7,6 +7,7 @@ placed by :meth:`Robot.fk <mjws.kinematics.Robot.fk>`. Which module for what:
 * :mod:`~mjws.viewer.geoms` — MuJoCo geoms as meshes: the arm's per DH frame, a cell's in the world;
 * :mod:`~mjws.viewer.figures` — the static 3-D view (plotly) of an arm in its envelope and map;
 * :mod:`~mjws.viewer.html` — a Markdown report as one HTML file that opens offline (:func:`write_report_html`);
+* :mod:`~mjws.viewer.placement_page` — ``report.html`` of ``mjws place --plots``;
 * :mod:`~mjws.viewer.live` — ``mjws view``: the viser server, its scene and its controls.
 """
 

@@ -30,7 +30,7 @@ if TYPE_CHECKING:
 __all__ = ["ENVELOPE_FACES", "MAX_CELLS", "cut_side", "envelope_faces", "merged", "scene_figure"]
 
 ENVELOPE_FACES = 5000  # triangles of the embedded envelope (the study's mesh has ~1e5: ~2 MB per arm as JSON)
-MAX_CELLS = 10_000  # map cells drawn (the most dexterous kept; the MuJoCo render draws 20 000)
+MAX_CELLS = 8_000  # map cells drawn (the most dexterous kept; the MuJoCo render draws 20 000)
 ENVELOPE_RGB = "rgb(64, 128, 217)"
 _INDEX_SCALE = "RdYlBu_r"  # the map pictures' red-to-blue (0 blue, 1 red)
 

@@ -62,7 +62,7 @@ def _inside(base: Path, link: str) -> Path | None:
 
 
 def _picture(path: Path) -> str:
-    """The picture at ``path`` as a ``data:`` URI: downscaled to :data:`MAX_PICTURE_PX`, WebP (quality 75)."""
+    """The picture at ``path`` as a ``data:`` URI: downscaled to :data:`MAX_PICTURE_PX`, WebP (quality 70)."""
     from PIL import Image
 
     with Image.open(path) as im:
@@ -70,7 +70,7 @@ def _picture(path: Path) -> str:
         pic = im.convert("RGBA") if im.mode in ("RGBA", "LA", "P") else im.convert("RGB")
     pic.thumbnail((MAX_PICTURE_PX, MAX_PICTURE_PX))
     buf = io.BytesIO()
-    pic.save(buf, format="WEBP", quality=75, method=2)
+    pic.save(buf, format="WEBP", quality=70, method=2)
     return "data:image/webp;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
 
 

@@ -181,7 +181,7 @@ class Viewer:
         top = W[:3, 3] + W[:3, :3] @ (robot.base[:3, 3] + [0.0, 0.0, 0.3 * reach])
         server.initial_camera.look_at = tuple(top)
         # from the side the map's cut faces (kept: the cells beyond the plane, seen from here)
-        server.initial_camera.position = tuple(top + W[:3, :3] @ np.array([1.6, 1.6, 1.0]) * reach)
+        server.initial_camera.position = tuple(top + W[:3, :3] @ np.array([1.1, 1.1, 0.8]) * reach)
         self.set_q(self.q)
 
     def _joint_callback(self, j: int, slider: Any) -> Any:
