@@ -63,7 +63,7 @@ def test_a_robot_folder_is_replaced_whole(tmp_path, write_spec, monkeypatch) -> 
     with pytest.raises(KeyboardInterrupt):
         study.run_study([spec], out_dir=out, **{**SMALL, "seed": 7})
     assert {p.name: p.read_bytes() for p in folder.iterdir()} == before  # the old result, whole
-    assert sorted(p.name for p in out.iterdir()) == ["arm", "report.md"]  # no temporary folder left
+    assert sorted(p.name for p in out.iterdir()) == ["arm", "report.html", "report.md"]  # no temporary folder left
 
 
 def test_the_report_says_which_folders_it_does_not_cover(tmp_path, write_spec) -> None:

@@ -112,3 +112,43 @@ def test_view_slider_moves_flange_to_fk(chromium: Any, dmap_path: Path) -> None:
         page.close()
     finally:
         server.stop()
+
+
+@pytest.mark.slow  # ~5 s: a process of its own
+def test_view_prints_its_url_and_ctrl_c_ends_it_cleanly(tmp_path: Path) -> None:
+    import signal
+    import subprocess
+    import sys
+
+    env = {**os.environ, "PYTHONPATH": str(Path(mjws.__file__).parents[1])}
+    proc = subprocess.Popen([sys.executable, "-m", "mjws.cli", "view", "ur5e", "--port", "0"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=env)  # fmt: skip
+    try:
+        assert proc.stdout is not None
+        line = ""
+        while "mjws view: http://127.0.0.1:" not in line:
+            line = proc.stdout.readline()
+            assert line or proc.poll() is None, "the viewer ended before printing its URL"
+        proc.send_signal(signal.SIGINT)
+        _out, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130
+    assert "Traceback" not in err and "mjws: interrupted" in err, err
+
+
+def test_a_placement_of_another_arm_is_refused(tmp_path: Path) -> None:
+    from mjws.errors import ArgumentError
+    from mjws.viewer.live import load_placement
+
+    path = tmp_path / "p.json"
+    path.write_text('{"robot": "wam7", "best": {"x": 0, "y": 0, "z": 0, "yaw_rad": 0}, "per_task": []}')
+    with pytest.raises(ArgumentError, match="a placement of 'wam7', not of 'ur5e'"):
+        load_placement(path, mjws.load_robot("ur5e"))
+    path.write_text('{"robot": "ur5e", "best": {"x": 0, "y": 0, "z": 0, "yaw_rad": 0}, '
+                    '"per_task": [{"reached": true, "q": [0, 1]}]}')  # fmt: skip
+    with pytest.raises(ArgumentError, match="not 6 finite numbers"):
+        load_placement(path, mjws.load_robot("ur5e"))
+    path.write_text("{")
+    with pytest.raises(ArgumentError, match="not a placement written by mjws place"):
+        load_placement(path, mjws.load_robot("ur5e"))
