@@ -107,3 +107,19 @@ def test_report_opens_offline(chromium: Any, page_file: Path) -> None:
     assert drawn > 0.10, f"the 3-D view looks blank: {drawn:.1%} of its pixels drawn"
     assert pixels.std() > 20.0
     assert requests == [] and console == []
+
+
+@pytest.mark.slow  # ~10 s: a small placement search
+def test_placement_page(tmp_path: Path) -> None:
+    from mjws.viewer.placement_page import write_placement_html
+
+    robot = mjws.load_robot("ur5e")
+    q = np.array([[0.3, -1.2, 1.4, -1.8, -1.57, 0.0], [-0.4, -1.0, 1.2, -1.6, -1.57, 0.5]])
+    tasks = robot.fk(q)  # reachable from the origin: the search finds a base (and the page says so)
+    dmap = mjws.dexterity_map(robot, 1 << 20, seed=0)
+    p = mjws.place_base(robot, tasks, dmap=dmap, region=(-0.1, 0.1, -0.1, 0.1), yaw_steps=8, top=2)
+    Image.new("RGB", (100, 80), (10, 200, 10)).save(tmp_path / "placement_map.png")
+    page = write_placement_html(p, tmp_path, [tmp_path / "placement_map.png"]).read_text(encoding="utf-8")
+    assert page.count("<table>") == 2 and page.count("<tr>") == 1 + 1 + 1 + len(tasks)  # headers and rows
+    assert "data:image/webp;base64," in page and "3-D view: The arm in the cell" in page
+    assert html_is_ours(tmp_path / "report.html")
