@@ -5,8 +5,8 @@ holds everything it shows: each picture the report links (``![…](robot/iso.png
 report's folder) is inlined as a ``data:`` URI, downscaled to :data:`MAX_PICTURE_PX` and re-encoded
 as WebP (the study's PNGs are 44 MB for nine arms; a page of them must stay mailable); a link to an
 ``.mp4`` becomes an inline video; and the 3-D views (:func:`~mjws.viewer.figures.scene_figure`) are
-drawn by plotly.js, embedded once in the page. Nothing is fetched when the page opens: no CDN, no
-server, no fonts — it opens by double click, offline.
+drawn by plotly.js, embedded once in the page, each when it comes into view. Nothing is fetched when
+the page opens: no CDN, no server, no fonts — it opens by double click, offline.
 
 The page ends with a comment holding the SHA-256 of the text above it, as ``report.md`` does, so that
 the study replaces only a page it wrote and nobody edited since (:func:`html_is_ours`).
@@ -92,12 +92,29 @@ def _inline(body: str, base: Path) -> str:
 
 
 def _scene_divs(scenes: Mapping[str, go.Figure]) -> dict[str, str]:
+    """Each figure as a ``<div>`` and its JSON (``<`` escaped, so no ``</script>`` can end it early)."""
     out = {}
     for n, (key, fig) in enumerate(scenes.items()):
-        div = fig.to_html(full_html=False, include_plotlyjs=False, div_id=f"mjws-scene-{n}",
-                          default_height="640px", config={"displaylogo": False, "responsive": True})  # fmt: skip
-        out[key] = f'<div class="mjws-scene" data-scene="{html.escape(key)}">{div}</div>'
+        data = fig.to_json(validate=False).replace("<", "\\u003c")
+        out[key] = (f'<div class="mjws-scene" id="mjws-scene-{n}" data-scene="{html.escape(key)}"></div>\n'
+                    f'<script type="application/json" id="mjws-scene-{n}-json">{data}</script>')  # fmt: skip
     return out
+
+
+# Each 3-D view is drawn when it comes near the window (a page of nine arms would otherwise start nine WebGL
+# scenes at once: ~40 s with software WebGL before the page shows).
+_DRAW = """<script>
+(() => {
+  const draw = div => {
+    const fig = JSON.parse(document.getElementById(div.id + "-json").textContent);
+    Plotly.newPlot(div, fig.data, fig.layout, {displaylogo: false, responsive: true});
+  };
+  const seen = new IntersectionObserver(entries => entries.forEach(e => {
+    if (e.isIntersecting) { seen.unobserve(e.target); draw(e.target); }
+  }), {rootMargin: "300px"});
+  document.querySelectorAll(".mjws-scene").forEach(div => seen.observe(div));
+})();
+</script>"""
 
 
 def report_html(markdown_text: str, base_dir: str | Path, *, scenes: Mapping[str, go.Figure] | None = None,
@@ -132,9 +149,10 @@ def report_html(markdown_text: str, base_dir: str | Path, *, scenes: Mapping[str
     if rest:
         body += "\n<h2>3-D views</h2>\n" + "\n".join(rest)
     js = f"<script>{plotly.offline.get_plotlyjs()}</script>" if divs else ""
+    draw = _DRAW if divs else ""
     page = (f'<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
             f'<meta name="generator" content="mjws">\n<title>{html.escape(title)}</title>\n'
-            f"<style>{_STYLE}</style>\n{js}\n</head>\n<body>\n{body}\n</body>\n</html>\n")  # fmt: skip
+            f"<style>{_STYLE}</style>\n{js}\n</head>\n<body>\n{body}\n{draw}\n</body>\n</html>\n")  # fmt: skip
     return f"{page}{_MARK}{hashlib.sha256(page.encode()).hexdigest()} -->\n"
 
 
