@@ -11,6 +11,7 @@ The packages, lowest first (each imports only from those before it):
 * :mod:`mjws.dexterity` — dexterity maps, IK, pose queries, the map's inverse;
 * :mod:`mjws.placement` — where to mount the arm in a cell: :func:`place_base`;
 * :mod:`mjws.pictures` — figures, renders, the data sheet;
+* :mod:`mjws.viewer` — ``mjws view`` (the live 3-D viewer) and the self-contained ``report.html``;
 * :mod:`mjws.study` — the one-command study and its report;
 * :mod:`mjws.cli` — the ``mjws`` command.
 
