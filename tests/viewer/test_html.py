@@ -78,7 +78,7 @@ def test_scene_without_heading_goes_to_the_end(tmp_path: Path) -> None:
     assert "3-D view: elsewhere" in page
 
 
-@pytest.mark.slow  # ~15 s: a real browser with software WebGL
+@pytest.mark.slow  # ~7 s: a real browser with software WebGL
 def test_report_opens_offline(chromium: Any, page_file: Path) -> None:
     chromium.set_offline(True)
     page = chromium.new_page()
@@ -109,7 +109,7 @@ def test_report_opens_offline(chromium: Any, page_file: Path) -> None:
     assert requests == [] and console == []
 
 
-@pytest.mark.slow  # ~10 s: a small placement search
+@pytest.mark.slow  # a small placement search: 0.4 s with warm kernels, ~17 s under load
 def test_placement_page(tmp_path: Path) -> None:
     from mjws.viewer.placement_page import write_placement_html
 

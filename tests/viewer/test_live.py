@@ -59,7 +59,7 @@ def dmap_path(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return path
 
 
-@pytest.mark.slow  # ~25 s on the 2-core machine: software WebGL in a real browser
+@pytest.mark.slow  # 10 s on the 2-core machine (25 s under load): software WebGL in a real browser
 def test_view_slider_moves_flange_to_fk(chromium: Any, dmap_path: Path) -> None:
     args = build_parser().parse_args(["view", "ur5e", "--map", str(dmap_path), "--port", "0"])
     server, viewer = start_viewer(args)
@@ -114,7 +114,7 @@ def test_view_slider_moves_flange_to_fk(chromium: Any, dmap_path: Path) -> None:
         server.stop()
 
 
-@pytest.mark.slow  # ~5 s: a process of its own
+@pytest.mark.slow  # ~3 s: a process of its own
 def test_view_prints_its_url_and_ctrl_c_ends_it_cleanly(tmp_path: Path) -> None:
     import signal
     import subprocess
