@@ -152,3 +152,12 @@ def test_a_placement_of_another_arm_is_refused(tmp_path: Path) -> None:
     path.write_text("{")
     with pytest.raises(ArgumentError, match="not a placement written by mjws place"):
         load_placement(path, mjws.load_robot("ur5e"))
+
+
+def test_an_address_not_of_this_machine_is_refused(capsys: pytest.CaptureFixture[str]) -> None:
+    """viser would try port after port on an address it cannot bind, forever: refused first, exit 2."""
+    from mjws.cli import main
+
+    assert main(["view", "ur5e", "--host", "192.0.2.1"]) == 2  # TEST-NET-1 (RFC 5737): no machine's address
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--host 192.0.2.1: cannot listen on it" in err

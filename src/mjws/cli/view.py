@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import socket
 import sys
 import time
 from pathlib import Path
@@ -13,7 +14,7 @@ import numpy as np
 from mjws.core.io import check_input_file
 from mjws.errors import ArgumentError
 
-__all__ = ["cmd_view", "start_viewer"]
+__all__ = ["check_host", "cmd_view", "start_viewer"]
 
 LOOPBACK = ("127.0.0.1", "localhost", "::1")
 
@@ -59,8 +60,21 @@ def _inputs(args: argparse.Namespace) -> dict[str, Any]:
             "tasks": None if tasks is None else tasks.poses, "reached": reached, "placement": placement}  # fmt: skip
 
 
+def check_host(host: str) -> None:
+    """Refuses an address this machine cannot listen on (viser would try port after port on it, forever)."""
+    try:
+        infos = socket.getaddrinfo(host, 0, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
+        family, kind, proto, _, addr = infos[0]
+        with socket.socket(family, kind, proto) as s:
+            s.bind(addr)
+    except (OSError, UnicodeError, IndexError) as exc:
+        raise ArgumentError(f"--host {host}: cannot listen on it ({exc}); 127.0.0.1 is this machine only, "
+                            "0.0.0.0 every interface") from None  # fmt: skip
+
+
 def start_viewer(args: argparse.Namespace) -> tuple[Any, Any]:
     """The viser server on ``--host``/``--port`` with the scene of ``args``: ``(server, viewer)``."""
+    check_host(args.host)
     content = _inputs(args)
     try:
         import viser
