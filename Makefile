@@ -21,10 +21,11 @@ study: $(STAMP)
 	$(BIN)/mjws study --out renders
 	$(BIN)/mjws place ur5e examples/cell/tasks.csv --scene examples/cell/cell.xml --z 0.75 \
 		--region -0.35 0.45 -0.55 0.55 --plots renders/placement -o renders/placement/placement.json || test $$? -eq 1
+	$(BIN)/python tools/gallery.py --renders renders
 
 test: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks examples
-	$(BIN)/ruff format --check src tests benchmarks examples
+	$(BIN)/ruff check src tests benchmarks examples tools
+	$(BIN)/ruff format --check src tests benchmarks examples tools
 	$(BIN)/mypy
 	$(BIN)/python -m pytest -q
 	$(MAKE) --no-print-directory docs
@@ -36,8 +37,8 @@ docs: $(STAMP)
 
 # The edit loop: lint, types and the tests not marked slow (CI runs `make test`: everything, the docs build too).
 test-fast: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks examples
-	$(BIN)/ruff format --check src tests benchmarks examples
+	$(BIN)/ruff check src tests benchmarks examples tools
+	$(BIN)/ruff format --check src tests benchmarks examples tools
 	$(BIN)/mypy
 	$(BIN)/python -m pytest -q -m "not slow"
 

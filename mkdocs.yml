@@ -7,8 +7,6 @@ strict: true
 # The hooks' own files are not pages of the site.
 exclude_docs: |
   hooks/
-hooks:
-  - docs/hooks/renders.py  # serves ../renders/ (the study's committed pictures and report) without a copy in docs/
 
 theme:
   name: material
@@ -75,7 +73,6 @@ nav:
       - Envelope and data sheet: envelope.md
       - Base placement (mjws place): placement.md
       - The study: study.md
-      - The committed report: renders/report.md
   - Performance: performance.md
   - On a cluster (Dask): cluster.md
   - The paper's errata: errata.md

@@ -17,7 +17,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
-if not (ROOT / "mkdocs.yml").is_file():  # an sdist carries neither the docs nor renders/
+if not (ROOT / "mkdocs.yml").is_file():  # an sdist carries no docs
     pytest.skip("not a checkout: no mkdocs.yml", allow_module_level=True)
 
 README_MAX_LINES = 200  # issue 19: a README that fits on a screen or two, the rest in docs/
@@ -45,8 +45,8 @@ def nav_pages(text: str | None = None) -> list[str]:
 
 
 def nav_file(entry: str) -> Path:
-    """Where a nav entry's file lives: under docs/, or for ``renders/…`` at the root (docs/hooks/renders.py)."""
-    return ROOT / entry if entry.startswith("renders/") else DOCS / entry
+    """Where a nav entry's file lives: under docs/."""
+    return DOCS / entry
 
 
 def prose(text: str) -> str:
@@ -186,8 +186,7 @@ def test_the_site_builds_without_warnings(tmp_path: Path) -> None:
     assert 'id="mjws.sample_workspace"' in api and 'id="mjws.Envelope"' in api  # the public API is rendered
     core = (site / "api" / "core" / "index.html").read_text(encoding="utf-8")
     assert 'href="#mjws.core.io.atomic_open"' in core  # a Sphinx role became a link
-    assert (site / "renders" / "wam7" / "render_iso.png").is_file()  # the hook served the committed pictures
-    assert (site / "renders" / "report" / "index.html").is_file()
+    assert (site / "images" / "wam7" / "render_iso.png").is_file()  # the gallery is on the site
 
 
 _NAME = re.compile(r"`(mjws(?:\.\w+)+)(?:\([^`]*\))?`")
