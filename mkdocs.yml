@@ -75,6 +75,7 @@ nav:
       - Envelope and data sheet: envelope.md
       - Base placement (mjws place): placement.md
       - The study: study.md
+      - Comparing arms (mjws compare): compare.md
       - The committed report: renders/report.md
   - Performance: performance.md
   - On a cluster (Dask): cluster.md
@@ -92,6 +93,7 @@ nav:
       - mjws.placement: api/placement.md
       - mjws.pictures: api/pictures.md
       - mjws.study: api/study.md
+      - mjws.comparison: api/comparison.md
       - mjws.cli: api/cli.md
       - mjws.errors: api/errors.md
   - Changelog: changelog.md

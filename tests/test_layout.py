@@ -20,7 +20,8 @@ MAX_LINES = 360  # "near 300" (DESIGN.md); the largest module today is the cross
 # one after it. The top-level modules (errors, _types, _version, _gl) are the foundation below them all; the
 # package root (``mjws/__init__``, which hands everything out) and the 0.1 aliases sit above them all.
 LAYERS = [
-    "core", "jit", "kinematics", "spec", "formats", "workspace", "dexterity", "placement", "pictures", "study", "cli",
+    "core", "jit", "kinematics", "spec", "formats", "workspace", "dexterity", "placement", "pictures", "study",
+    "comparison", "cli",
 ]  # fmt: skip
 FOUNDATION = {"mjws.errors", "mjws._types", "mjws._version", "mjws._gl"}
 TOP = {"mjws", "mjws._compat"}

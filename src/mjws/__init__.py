@@ -11,7 +11,8 @@ The packages, lowest first (each imports only from those before it):
 * :mod:`mjws.dexterity` — dexterity maps, IK, pose queries, the map's inverse;
 * :mod:`mjws.placement` — where to mount the arm in a cell: :func:`place_base`;
 * :mod:`mjws.pictures` — figures, renders, the data sheet;
-* :mod:`mjws.study` — the one-command study and its report;
+* :mod:`mjws.study` — the one-command study and its report, the per-arm results cache;
+* :mod:`mjws.comparison` — several arms side by side: :func:`compare`;
 * :mod:`mjws.cli` — the ``mjws`` command.
 
 Everything a user needs is handed out here; the old module paths of 0.1 still import (:mod:`mjws._compat`).
@@ -22,6 +23,7 @@ from mjws import (
     _gl,  # noqa: F401  (first: picks MuJoCo's GL backend before mujoco is imported)
 )
 from mjws._version import __version__
+from mjws.comparison import Comparison, compare
 from mjws.dexterity import DexterityMap, IKResult, dexterity_map, solve_ik
 from mjws.errors import ArgumentError, ArgumentTypeError, CheckError, MjwsError, RenderError, SpecError
 from mjws.formats import (
@@ -47,6 +49,7 @@ __all__ = [
     "ArgumentTypeError",
     "Cell",
     "CheckError",
+    "Comparison",
     "CrosscheckReport",
     "DexterityMap",
     "Envelope",
@@ -64,6 +67,7 @@ __all__ = [
     "build_mjcf",
     "build_scene",
     "build_urdf",
+    "compare",
     "compile_model",
     "crosscheck",
     "dexterity_map",

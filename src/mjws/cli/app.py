@@ -25,7 +25,7 @@ from mjws._version import __version__
 
 # MuJoCo picks its GL backend at import time: mjws._gl (imported first by the package)
 # defaults MUJOCO_GL to egl and disarms an unusable value; matplotlib gets Agg.
-from mjws.cli import commands, place, reach
+from mjws.cli import commands, compare, place, reach
 from mjws.core.limits import MAX_CHECK_SAMPLES, MAX_SAMPLES, MAX_SEED, MAX_TARGETS
 from mjws.errors import MjwsError, MjwsWarning
 
@@ -192,6 +192,19 @@ def build_parser() -> argparse.ArgumentParser:
         "--force", action="store_true", help="replace robot folders and a report.md holding files mjws did not write"
     )
     p.set_defaults(func=commands.cmd_study)
+    p = add("compare", "several arms side by side: the same numbers, one scale, the same tasks")
+    p.add_argument("robots", nargs="+", metavar="ROBOT|SPEC", help="bundled names, spec, URDF or MJCF files")
+    p.add_argument("--samples", type=_positive_int, default=None, help="samples per arm (default: until converged)")
+    p.add_argument("--dexterity-samples", type=_positive_int, default=None, metavar="N", help="the maps' (--samples)")
+    p.add_argument("--seed", type=_seed, default=0)
+    p.add_argument("--tasks", metavar="TASKS", help="also place each arm for these task poses (as mjws place)")
+    p.add_argument("--scene", metavar="CELL.xml", help="the tasks' cell (MJCF; default: the floor z = 0)")
+    p.add_argument("--z", type=_finite_float, default=0.0, metavar="Z", help="height of the mount in the cell [m] (0)")
+    p.add_argument("--align", choices=("mount", "shoulder"), default="mount", help="common origin of the pictures")
+    p.add_argument("--out", default="renders/compare", metavar="DIR", help="output folder (renders/compare)")
+    p.add_argument("--no-cache", action="store_true", help="compute every result again, store none")
+    p.add_argument("--json", action="store_true", help="print compare.json's object")
+    p.set_defaults(func=compare.cmd_compare)
     p = add("dexterity", "the reachability map: orientations reached per cell, dexterous volume")
     p.add_argument("robot", metavar="ROBOT|SPEC")
     p.add_argument("--voxel", type=_positive_float, default=0.05, metavar="M", help="cell edge in metres (0.05)")

@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     from mjws.workspace.envelope import Envelope
     from mjws.workspace.result import Workspace
 
-__all__ = ["dimensions", "draw_datasheet"]
+__all__ = ["dimensions", "draw_datasheet", "side_coordinates", "side_section", "top_outline"]
 
 _INK, _FILL, _DIM = "#1f2d3d", "#cfe0f3", "#b03a2e"
 _BOX = {"facecolor": "white", "edgecolor": "none", "pad": 1.0}  # a dimension's label, legible over the lines
@@ -73,6 +73,36 @@ def dimensions(robot: Robot, ws: Workspace) -> dict[str, float]:
     }
 
 
+def side_section(robot: Robot, env: Envelope) -> list[ArrayF]:
+    """The envelope's section by the vertical plane through joint 1's axis and the arm at home: closed
+    polylines ``(K, 2)`` [m], horizontal along the arm's direction at home measured from joint 1's axis,
+    vertical the height along the axis (mounting frame); the side view's outline."""
+    c, _, _, e2 = _plane(robot)
+    section = env.trimesh().section(plane_origin=c, plane_normal=e2)
+    return [] if section is None else [side_coordinates(robot, line) for line in section.discrete]
+
+
+def side_coordinates(robot: Robot, points: ArrayF) -> ArrayF:
+    """``(K, 3)`` mounting-frame points [m] → ``(K, 2)`` the side view's coordinates [m]: along the arm's
+    direction at home from joint 1's axis, and the height along the axis."""
+    c, a, e1, _ = _plane(robot)
+    p = np.atleast_2d(np.asarray(points, dtype=np.float64))
+    return np.column_stack([(p - c) @ e1, p @ a])
+
+
+def top_outline(ws: Workspace, env: Envelope) -> list[ArrayF]:
+    """The envelope's outline seen from above: closed polylines ``(K, 2)`` of mounting-frame x, y [m] (the
+    smoothed occupancy projected along the mounting z, contoured at the mesh's level); the top view's outline."""
+    from skimage import measure
+
+    from mjws.workspace.envelope import smoothed_occupancy
+
+    field, corner = smoothed_occupancy(ws, env.sigma)
+    shadow = field.max(axis=2)  # the axis is the mounting z for the drawings (see dimensions)
+    return [np.column_stack([corner[0] + line[:, 0] * ws.voxel_m, corner[1] + line[:, 1] * ws.voxel_m])
+            for line in measure.find_contours(shadow, env.level)]  # fmt: skip
+
+
 def _joint1_range(robot: Robot) -> float:
     """The width [rad] of joint 1's range (0 where it is locked, as in the paper's 6-DOF WAM)."""
     row = robot.joint_rows[0]
@@ -90,15 +120,13 @@ def _dim(ax: Axes, p0: ArrayF, p1: ArrayF, label: str) -> None:
 
 
 def _side(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float]) -> Figure:
-    c, a, e1, e2 = _plane(robot)
-    section = env.trimesh().section(plane_origin=c, plane_normal=e2)
+    c, a, e1, _ = _plane(robot)
     fig = Figure(figsize=(8.5, 8.0), layout="constrained")
     ax = fig.subplots()
-    if section is not None:
-        for line in section.discrete:
-            h, v = (line - c) @ e1 * 1000, line @ a * 1000
-            ax.fill(h, v, color=_FILL, alpha=0.6, lw=0)
-            ax.plot(h, v, color=_INK, lw=1.3)
+    for line in side_section(robot, env):
+        h, v = line[:, 0] * 1000, line[:, 1] * 1000
+        ax.fill(h, v, color=_FILL, alpha=0.6, lw=0)
+        ax.plot(h, v, color=_INK, lw=1.3)
     arm = skeleton(robot)
     ax.plot((arm - c) @ e1 * 1000, arm @ a * 1000, "-o", color="black", lw=2.5, ms=3.5, label="arm at home")
     s = references(robot).shoulder(robot, robot.home)[0]
@@ -129,17 +157,11 @@ def _finish(ax: Axes, xlabel: str, ylabel: str, title: str) -> None:
 
 
 def _top(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float]) -> Figure:
-    from skimage import measure
-
-    from mjws.workspace.envelope import smoothed_occupancy
-
     c, _, e1, _ = _plane(robot)
-    field, corner = smoothed_occupancy(ws, env.sigma)
-    shadow = field.max(axis=2)  # the axis is the mounting z for the drawings (see dimensions)
     fig = Figure(figsize=(8.5, 8.0), layout="constrained")
     ax = fig.subplots()
-    for line in measure.find_contours(shadow, env.level):
-        x, y = (corner[0] + line[:, 0] * ws.voxel_m) * 1000, (corner[1] + line[:, 1] * ws.voxel_m) * 1000
+    for line in top_outline(ws, env):
+        x, y = line[:, 0] * 1000, line[:, 1] * 1000
         ax.fill(x, y, color=_FILL, alpha=0.6, lw=0)
         ax.plot(x, y, color=_INK, lw=1.3)
     arm = skeleton(robot)
