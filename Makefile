@@ -21,6 +21,7 @@ study: $(STAMP)
 	$(BIN)/mjws study --out renders
 	$(BIN)/mjws place ur5e examples/cell/tasks.csv --scene examples/cell/cell.xml --z 0.75 \
 		--region -0.35 0.45 -0.55 0.55 --plots renders/placement -o renders/placement/placement.json || test $$? -eq 1
+	$(BIN)/mjws compare panda iiwa14 ur5e ur10e gen3 --out renders/compare
 
 test: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks examples

@@ -217,3 +217,26 @@ def test_tasks_and_shoulder_alignment(tmp_path) -> None:
         assert rec["placement"]["coverage"] == arm.placement.best["coverage"]
         assert rec["placement"]["worst_manipulability"] == arm.placement.candidates[0]["worst_manipulability"]
     assert "verified coverage" in (tmp_path / "compare.md").read_text()
+
+
+@pytest.mark.slow
+def test_compare_after_a_study_reuses_its_results(tmp_path, monkeypatch) -> None:
+    """The study stores each arm's workspace and map; comparing the same arm at the same settings samples
+    nothing (the sampling functions would fail) and gives the study's own numbers."""
+    from mjws.study.runner import run_study
+
+    cache = tmp_path / "cache"
+    done = run_study(["ur5e"], samples=N, dexterity_samples=N, out_dir=tmp_path / "study", check_samples=100,
+                     render_size=64, animation=False, cache=cache)  # fmt: skip
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("sampled again after the study")
+
+    monkeypatch.setattr(rcache, "sample_workspace", refuse)
+    monkeypatch.setattr(rcache, "dexterity_map", refuse)
+    again = mjws.compare(["ur5e"], samples=N, cache=cache)
+    assert again.arms[0].cache == {"workspace": "hit", "dexterity": "hit"}
+    study_metrics = json.loads((tmp_path / "study" / "ur5e" / "metrics.json").read_text())
+    assert study_metrics["volume_continuum_m3"] == again.arms[0].record()["volume_continuum_m3"]
+    assert study_metrics["dexterity"] == json.loads(json_text(again.arms[0].record()["dexterity"]))
+    assert done.robots[0].workspace.metrics() == again.arms[0].workspace.metrics()

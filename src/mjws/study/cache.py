@@ -19,6 +19,7 @@ that is not private is not used (one warning; the results are computed).
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -27,7 +28,6 @@ import shutil
 import stat
 import zipfile
 from collections.abc import Callable
-from functools import partial
 from pathlib import Path
 from typing import Any, Literal
 
@@ -45,7 +45,7 @@ from mjws.spec.writer import spec_toml
 from mjws.workspace.result import Workspace
 from mjws.workspace.sampling import sample_workspace
 
-__all__ = ["Status", "cache_key", "cached_map", "cached_workspace", "load_workspace", "results_dir"]
+__all__ = ["Status", "cache_key", "cached_map", "cached_workspace", "load_workspace", "remember", "results_dir"]
 
 #: What a lookup found: ``"hit"`` (read from the cache), ``"miss"`` (computed, stored), ``"recomputed"`` (an
 #: entry was there but damaged: computed again, stored over it), ``"off"`` (no cache: computed, not stored).
@@ -62,9 +62,20 @@ def results_dir(cache: CacheArg = True) -> Path | None:
     return cache_dir() / "results" if cache is True else Path(cache)
 
 
+@functools.cache
+def _code_digest() -> str:
+    """SHA-256 of mjws's own source files: a changed checkout between two releases is another version too."""
+    h = hashlib.sha256()
+    root = Path(__file__).resolve().parents[1]
+    for path in sorted(root.rglob("*.py")):
+        h.update(path.relative_to(root).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
 def cache_key(robot: Robot, settings: dict[str, Any]) -> str:
-    """The SHA-256 (hex) of the arm's canonical spec, the settings and the mjws version."""
-    blob = json.dumps({"spec": spec_toml(robot), "settings": settings, "mjws": __version__}, sort_keys=True)
+    """The SHA-256 (hex) of the arm's canonical spec, the settings and the mjws version (and its source files)."""
+    blob = json.dumps({"spec": spec_toml(robot), "settings": settings, "mjws": __version__, "code": _code_digest()},
+                      sort_keys=True)  # fmt: skip
     return hashlib.sha256(blob.encode("utf-8")).hexdigest()
 
 
@@ -89,7 +100,7 @@ def load_workspace(path: str | Path) -> Workspace:
     with zipfile.ZipFile(path) as zf:
         for name in ("grid", "grid_origin_m", "voxel_m", "points", "metrics"):
             member = f"{name}.npy"
-            arrays[name] = read_npy(partial(zf.open, member), f"{label}:{name}", max_bytes=_MAX_BYTES)
+            arrays[name] = read_npy(functools.partial(zf.open, member), f"{label}:{name}", max_bytes=_MAX_BYTES)
     grid, origin, points = arrays["grid"], arrays["grid_origin_m"], arrays["points"]
     if grid.ndim != 3 or grid.dtype != np.uint32 or origin.shape != (3,) or points.ndim != 2 or points.shape[1] != 3:
         raise MjwsError(f"{label}: not a workspace file (grid, origin or points of the wrong shape)")
@@ -145,16 +156,29 @@ def _store(root: Path, key: str, settings: dict[str, Any], robot: Robot, save: C
         shutil.rmtree(tmp, ignore_errors=True)
 
 
+def _root(cache: CacheArg, warn: Callable[[str], None]) -> Path | None:
+    where = results_dir(cache)
+    if where is None:
+        return None
+    try:
+        return diskcache.make_private(where)
+    except (diskcache.NotPrivate, OSError) as exc:
+        warn(f"results cache {where} is not usable ({exc}); computing without it")
+        return None
+
+
+def _remember(root: Path, robot: Robot, settings: dict[str, Any], result: Any, warn: Callable[[str], None]) -> None:
+    key = cache_key(robot, settings)
+    try:
+        _store(root, key, settings, robot, result.save)
+    except OSError as exc:
+        warn(f"results cache: could not store {root / key} ({exc.strerror or exc}); the result is not cached")
+
+
 def _cached(robot: Robot, settings: dict[str, Any], cache: CacheArg, compute: Callable[[], Any],
             read: Callable[[Path], Any], warn: Callable[[str], None] | None) -> tuple[Any, Status]:  # fmt: skip
     warn = warn or (lambda msg: None)
-    where = results_dir(cache)
-    root: Path | None = None
-    if where is not None:
-        try:
-            root = diskcache.make_private(where)
-        except (diskcache.NotPrivate, OSError) as exc:
-            warn(f"results cache {where} is not usable ({exc}); computing without it")
+    root = _root(cache, warn)
     if root is None:
         return compute(), "off"
     key = cache_key(robot, settings)
@@ -167,11 +191,35 @@ def _cached(robot: Robot, settings: dict[str, Any], cache: CacheArg, compute: Ca
     if found is not None:
         return found, "hit"
     result = compute()
-    try:
-        _store(root, key, settings, robot, result.save)
-    except OSError as exc:
-        warn(f"results cache: could not store {root / key} ({exc.strerror or exc}); the result is not cached")
+    _remember(root, robot, settings, result, warn)
     return result, status
+
+
+def _ws_settings(samples: int | None, seed: int, voxel: float, tol: float) -> dict[str, Any]:
+    return {"kind": "workspace", "samples": samples, "seed": seed, "voxel": voxel, "tol": tol}
+
+
+def _map_settings(samples: int | None, seed: int, voxel: float, directions: int, rolls: int,
+                  tol: float) -> dict[str, Any]:  # fmt: skip
+    return {"kind": "dexterity", "samples": samples, "seed": seed, "voxel": voxel, "directions": directions,
+            "rolls": rolls, "tol": tol}  # fmt: skip
+
+
+def remember(robot: Robot, result: Workspace | DexterityMap, samples: int | None, *, seed: int,
+             cache: CacheArg = True, warn: Callable[[str], None] | None = None) -> None:  # fmt: skip
+    """Stores a workspace or map that :func:`~mjws.workspace.sampling.sample_workspace` or
+    :func:`~mjws.dexterity.sampling.dexterity_map` made of ``robot`` (the tool, method ``"refine"``, tolerance
+    0.01) with ``samples`` and ``seed`` (as asked for: ``None`` for until converged), for a later lookup
+    (the study stores each arm's this way)."""
+    warn = warn or (lambda msg: None)
+    root = _root(cache, warn)
+    if root is None:
+        return
+    if isinstance(result, Workspace):
+        settings = _ws_settings(samples, seed, result.voxel_m, 0.01)
+    else:
+        settings = _map_settings(samples, seed, result.voxel_m, result.asked, result.rolls, 0.01)
+    _remember(root, robot, settings, result, warn)
 
 
 def cached_workspace(robot: Robot, samples: int | None, *, seed: int = 0, voxel: float = 0.02, tol: float = 0.01,
@@ -180,7 +228,7 @@ def cached_workspace(robot: Robot, samples: int | None, *, seed: int = 0, voxel:
     """:func:`~mjws.workspace.sampling.sample_workspace` of the tool (method ``"refine"``), from the cache where
     it holds this arm at these settings, else computed and stored. Returns the workspace and the lookup's
     :data:`Status`."""
-    settings = {"kind": "workspace", "samples": samples, "seed": seed, "voxel": voxel, "tol": tol}
+    settings = _ws_settings(samples, seed, voxel, tol)
     return _cached(robot, settings, cache, lambda: sample_workspace(robot, samples, seed=seed, voxel=voxel, tol=tol),
                    load_workspace, warn)  # fmt: skip
 
@@ -191,8 +239,7 @@ def cached_map(robot: Robot, samples: int | None, *, seed: int = 0, voxel: float
     """:func:`~mjws.dexterity.sampling.dexterity_map` of the tool, from the cache where it holds this arm at these
     settings (read back with every field checked against the arm, :meth:`DexterityMap.load`), else computed and
     stored. Returns the map and the lookup's :data:`Status`."""
-    settings = {"kind": "dexterity", "samples": samples, "seed": seed, "voxel": voxel, "directions": directions,
-                "rolls": rolls, "tol": tol}  # fmt: skip
+    settings = _map_settings(samples, seed, voxel, directions, rolls, tol)
 
     def compute() -> DexterityMap:
         return dexterity_map(robot, samples, seed=seed, voxel=voxel, directions=directions, rolls=rolls, tol=tol)

@@ -48,6 +48,7 @@ from mjws.placement.result import Placement
 from mjws.placement.search import place_base
 from mjws.placement.tasks import Tasks, as_tasks
 from mjws.spec.catalog import list_robots
+from mjws.study import cache as results
 from mjws.study import outputs
 from mjws.study.claims import CLAIMS, PAPER_FRAME
 from mjws.study.report import format_report
@@ -104,6 +105,7 @@ def run_study(
     z: float = 0.0,
     warn: Callable[[str], None] | None = None,
     force: bool = False,
+    cache: results.CacheArg = True,
 ) -> StudyResult:
     """Runs the study for ``robots`` (default: every bundled robot) into ``out_dir``.
 
@@ -125,6 +127,9 @@ def run_study(
         warn: Receives one-line warnings (default: print to stderr).
         force: Replace robot folders and a ``report.md`` that hold files mjws did not write (deleting them);
             without it they are refused before any work (:mod:`mjws.study.outputs`).
+        cache: Where each arm's workspace and map are also stored for ``mjws compare`` to reuse
+            (:mod:`mjws.study.cache`; the study itself always computes them): ``True`` the user's results
+            cache, a folder, or ``False``.
     """
     warn = warn or (lambda msg: print(f"mjws: warning: {msg}", file=sys.stderr))
     seed = check_seed(seed)
@@ -152,7 +157,8 @@ def run_study(
             raise OSError(exc.errno, f"cannot write {final}: {exc.strerror}") from None
         try:
             result = _run_robot(robot, folder, samples, seed, check_samples, render_size, animation, dots,
-                                dexterity or placing is not None, dexterity_samples, render_problem, warn)  # fmt: skip
+                                dexterity or placing is not None, dexterity_samples, render_problem, warn,
+                                cache)  # fmt: skip
             if placing is not None and result.dexterity is not None:
                 result.placement = _place(robot, result, placing, z, seed, folder)
             outputs.seal(folder)
@@ -203,6 +209,7 @@ def _run_robot(
     dexterity_samples: int | None,
     render_problem: str | None,
     warn: Callable[[str], None],
+    cache: results.CacheArg = True,
 ) -> RobotResult:
     """One robot's stages, every file into ``folder``."""
     bar = _stage_bar(6, robot.name)
@@ -214,6 +221,7 @@ def _run_robot(
     t = time.perf_counter()
     ws = sample_workspace(robot, samples, seed=seed)
     times["workspace"] = time.perf_counter() - t
+    results.remember(robot, ws, samples, seed=seed, cache=cache, warn=warn)  # for mjws compare
     bar.update()
     t = time.perf_counter()
     files = [*plot_views(robot, ws, folder), plot_section(robot, ws, folder)]
@@ -246,6 +254,7 @@ def _run_robot(
     dmap = None
     if dexterity:
         dmap = dexterity_map(robot, dexterity_samples, seed=seed)
+        results.remember(robot, dmap, dexterity_samples, seed=seed, cache=cache, warn=warn)
         files += plot_dexterity(robot, dmap, folder)
         if render_problem is None:
             files.append(render_dexterity(robot, dmap, folder / "render_dexterity.png", size=render_size))
