@@ -240,3 +240,23 @@ def test_compare_after_a_study_reuses_its_results(tmp_path, monkeypatch) -> None
     assert study_metrics["volume_continuum_m3"] == again.arms[0].record()["volume_continuum_m3"]
     assert study_metrics["dexterity"] == json.loads(json_text(again.arms[0].record()["dexterity"]))
     assert done.robots[0].workspace.metrics() == again.arms[0].workspace.metrics()
+
+
+@pytest.mark.slow
+def test_the_command_prints_the_same_records(shared, tmp_path, capsys) -> None:
+    """``mjws compare --json`` at the fixture's settings (computed afresh: --no-cache) prints its records."""
+    result, _, _ = shared
+    args = ["compare", *ARMS, "--samples", str(N), "--voxel", str(VOXEL), "--out", str(tmp_path), "--no-cache"]
+    printed = _cli_json(capsys, [*args, "--json"])
+    expected = json.loads(json_text(result.to_json()))
+    assert printed["settings"] == expected["settings"]
+    for got, want in zip(printed["arms"], expected["arms"], strict=True):
+        assert got["cache"] == {"workspace": "off", "dexterity": "off"}
+        for key in ("workspace", "dexterity"):
+            assert {k: v for k, v in got[key].items() if k not in TIMING} == {
+                k: v for k, v in want[key].items() if k not in TIMING
+            }
+        assert {k: v for k, v in got.items() if k not in ("workspace", "dexterity", "cache")} == {
+            k: v for k, v in want.items() if k not in ("workspace", "dexterity", "cache")
+        }
+    assert (tmp_path / "compare.json").is_file()

@@ -196,6 +196,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("robots", nargs="+", metavar="ROBOT|SPEC", help="bundled names, spec, URDF or MJCF files")
     p.add_argument("--samples", type=_positive_int, default=None, help="samples per arm (default: until converged)")
     p.add_argument("--dexterity-samples", type=_positive_int, default=None, metavar="N", help="the maps' (--samples)")
+    p.add_argument("--voxel", type=_positive_float, default=0.02, metavar="M", help="workspace voxel edge [m] (0.02)")
     p.add_argument("--seed", type=_seed, default=0)
     p.add_argument("--tasks", metavar="TASKS", help="also place each arm for these task poses (as mjws place)")
     p.add_argument("--scene", metavar="CELL.xml", help="the tasks' cell (MJCF; default: the floor z = 0)")

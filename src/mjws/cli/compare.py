@@ -22,8 +22,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
             check_input_file(path)
     check_outputs(args.out, args.robots, tasks=args.tasks is not None)  # before any work
     result = compare(args.robots, samples=args.samples, dexterity_samples=args.dexterity_samples, seed=args.seed,
-                     tasks=args.tasks, scene=args.scene, z=args.z, out_dir=args.out, align=args.align,
-                     cache=not args.no_cache)  # fmt: skip
+                     voxel=args.voxel, tasks=args.tasks, scene=args.scene, z=args.z, out_dir=args.out,
+                     align=args.align, cache=not args.no_cache)  # fmt: skip
     data = result.to_json()
     if args.json:
         print(json_text(data))

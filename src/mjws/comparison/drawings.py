@@ -1,10 +1,10 @@
 """The envelopes overlaid: side sections (``compare_side.png`` and ``.svg``) and top outlines (``compare_top.png``).
 
-The outlines are the data sheet's (:func:`mjws.pictures.datasheet.side_section`, :func:`~mjws.pictures.datasheet.
-top_outline`: the envelope mesh of :mod:`mjws.workspace.envelope` cut by the vertical plane through joint 1's
-axis and the arm at home, and its shadow from above), shifted so that every arm's mounting point (or shoulder)
-sits at the origin, all on one scale in millimetres. :func:`write_pictures` writes these and the
-dexterity pictures of :mod:`mjws.comparison.profiles`.
+The outlines are the data sheet's (:func:`~mjws.pictures.datasheet.side_section`,
+:func:`~mjws.pictures.datasheet.top_outline`: the envelope mesh of :mod:`mjws.workspace.envelope` cut by the
+vertical plane through joint 1's axis and the arm at home, and its shadow from above), shifted so that every
+arm's mounting point (or shoulder) sits at the origin, all on one scale in millimetres. :func:`write_pictures`
+writes these and the dexterity pictures of :mod:`mjws.comparison.profiles`.
 """
 
 from __future__ import annotations
@@ -37,19 +37,19 @@ def _finish(ax: Axes, fig: Figure, xlabel: str, ylabel: str, title: str, arms: i
 
 
 def plot_side(arms: list[ArmResult], align: str = "mount") -> Figure:
-    """The envelopes' side sections overlaid, [mm]; each arm's shoulder marked."""
+    """The envelopes' side sections overlaid, [mm]; each arm's shoulder marked (its mount, aligned by shoulder)."""
     fig = Figure(figsize=(9.0, 8.5), layout="constrained")
     ax = fig.subplots()
     for i, arm in enumerate(arms):
         s, robot = style(i), arm.robot
-        zero = side_coordinates(robot, np.zeros(3) if align == "mount" else shoulder_home(robot))[0]
-        shoulder = side_coordinates(robot, shoulder_home(robot))[0] - zero
+        mount, shoulder = side_coordinates(robot, np.vstack([np.zeros(3), shoulder_home(robot)]))
+        zero, other, what = (mount, shoulder, "shoulder") if align == "mount" else (shoulder, mount, "mount")
         lines = side_section(robot, arm.envelope) if arm.envelope is not None else []
         for k, line in enumerate(lines):
             hv = (line - zero) * 1000
             ax.plot(hv[:, 0], hv[:, 1], **s.line(), label=robot.name if k == 0 else None)
-        ax.plot(*(shoulder * 1000), marker=s.marker, color=s.color, ms=7, ls="none",
-                label=f"{robot.name}: shoulder" if lines else f"{robot.name} (no envelope)")  # fmt: skip
+        ax.plot(*((other - zero) * 1000), marker=s.marker, color=s.color, ms=7, ls="none",
+                label=f"{robot.name}: {what}" if lines else f"{robot.name} (no envelope)")  # fmt: skip
     ax.plot([0], [0], "+", color="black", ms=14, mew=1.5)
     ax.axhline(0.0, color="grey", lw=0.5)
     ax.axvline(0.0, color="grey", lw=0.5)

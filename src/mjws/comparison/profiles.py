@@ -1,8 +1,9 @@
 """The dexterity maps side by side, and the tasks over each arm's base.
 
 * ``compare_index.png`` — the reachability index along the horizontal line through each arm's shoulder
-  (at home): the row of the map's cross-section through joint 1's axis (:func:`mjws.pictures.dexterity_plots.
-  section`) that holds the shoulder, against the horizontal distance from the common origin;
+  (at home): the row of the map's cross-section through joint 1's axis
+  (:func:`~mjws.pictures.dexterity_plots.section`) that holds the shoulder, against the horizontal distance
+  from the common origin;
 * ``compare_hist.png`` — how the reachable volume divides over the index: the volume of the reached cells
   (rings or voxels, :meth:`~mjws.dexterity.map.DexterityMap.cell_volumes`) per index bin;
 * ``compare_tasks.png`` — with tasks, a panel per arm on one scale: the envelope's outline from above at the
@@ -58,7 +59,7 @@ def plot_index(arms: list[ArmResult], align: str = "mount") -> Figure:
         s, m = style(i), arm.dexterity
         sh = shoulder_home(arm.robot)
         h, idx = index_profile(m, sh)
-        zero = _map_coordinates(m, sh)[0] if align == "shoulder" else _map_coordinates(m, np.zeros(3))[0]
+        zero = _map_coordinates(m, sh if align == "shoulder" else np.zeros(3))[0]
         ax.plot(h - zero, idx, **s.line(), marker=s.marker, ms=3.5, markevery=3, label=arm.robot.name)
     ax.set_xlabel("horizontal distance along the section (m)")
     ax.set_ylabel("reachability index")
@@ -117,7 +118,7 @@ def plot_tasks(arms: list[ArmResult]) -> Figure:
         ax.grid(True, lw=0.3, alpha=0.5)
         ax.set_xlabel("world x (m)")
         ax.set_ylabel("world y (m)")
-        ax.legend(fontsize=7, loc="lower left")
+        ax.legend(fontsize=7, loc="best")
     for ax in axes[n:]:
         ax.set_visible(False)
     fig.suptitle("Tasks over each arm's best base (envelope from above at the base), one scale", fontsize=11)

@@ -89,11 +89,14 @@ def _read_own(path: Path) -> bytes:
 
 
 def load_workspace(path: str | Path) -> Workspace:
-    """A :class:`~mjws.workspace.result.Workspace` from the ``.npz`` that :meth:`Workspace.save` wrote (its grid,
-    subsample and metrics), its arrays read with their headers checked and no pickle.
+    """A :class:`~mjws.workspace.result.Workspace` from the ``.npz`` that
+    :meth:`~mjws.workspace.result.Workspace.save` wrote (its grid, subsample and metrics), its arrays read with
+    their headers checked and no pickle.
 
     Raises:
-        MjwsError: Not such a file (one line naming it).
+        MjwsError: An array refused (its shape, size or type) or of the wrong shape, naming the file; a file
+            that is not a zip archive or lacks a member raises what :mod:`zipfile` raises
+            (:data:`~mjws.core.arrays.READ_ERRORS`).
     """
     label = str(path)
     arrays: dict[str, Any] = {}
@@ -237,8 +240,9 @@ def cached_map(robot: Robot, samples: int | None, *, seed: int = 0, voxel: float
                rolls: int = 12, tol: float = 0.01, cache: CacheArg = True,
                warn: Callable[[str], None] | None = None) -> tuple[DexterityMap, Status]:  # fmt: skip
     """:func:`~mjws.dexterity.sampling.dexterity_map` of the tool, from the cache where it holds this arm at these
-    settings (read back with every field checked against the arm, :meth:`DexterityMap.load`), else computed and
-    stored. Returns the map and the lookup's :data:`Status`."""
+    settings (read back with every field checked against the arm,
+    :meth:`~mjws.dexterity.map.DexterityMap.load`), else computed and stored. Returns the map and the lookup's
+    :data:`Status`."""
     settings = _map_settings(samples, seed, voxel, directions, rolls, tol)
 
     def compute() -> DexterityMap:
