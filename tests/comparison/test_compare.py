@@ -260,3 +260,24 @@ def test_the_command_prints_the_same_records(shared, tmp_path, capsys) -> None:
             k: v for k, v in want.items() if k not in ("workspace", "dexterity", "cache")
         }
     assert (tmp_path / "compare.json").is_file()
+
+
+@pytest.mark.parametrize("name", ["ur5e", "panda", "iiwa14", "gen3"])
+def test_the_side_view_stands_upright(name) -> None:
+    """The side view's height runs up the mounting z whichever way joint 1's axis points: the shoulder's height
+    is its z from the DH table (the Gen3's frame 0 is turned over: d1 = 156.4 + 128.4 mm up, drawn up)."""
+    from mjws.comparison.styles import shoulder_home, upright
+    from mjws.pictures.datasheet import side_coordinates
+
+    robot = mjws.load_robot(name)
+    expected = {"ur5e": 0.1625, "panda": 0.333, "iiwa14": 0.36, "gen3": 0.2848}[name]  # the specs' d1 [m]
+    h, v = upright(robot, side_coordinates(robot, shoulder_home(robot)[None]))[0]
+    assert v == pytest.approx(expected, abs=1e-12) and h == pytest.approx(0.0, abs=1e-12)
+
+
+def test_each_arm_has_its_own_colour_dashes_and_marker() -> None:
+    from mjws.comparison.styles import style
+
+    looks = [style(i) for i in range(8)]
+    for attr in ("color", "linestyle", "marker"):
+        assert len({str(getattr(s, attr)) for s in looks}) == 8, attr

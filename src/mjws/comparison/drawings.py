@@ -16,7 +16,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from mjws.comparison.profiles import plot_hist, plot_index, plot_tasks
-from mjws.comparison.styles import origin_label, save, shoulder_home, style
+from mjws.comparison.styles import origin_label, save, shoulder_home, style, upright
 from mjws.pictures.datasheet import side_coordinates, side_section, top_outline
 
 if TYPE_CHECKING:
@@ -42,20 +42,22 @@ def plot_side(arms: list[ArmResult], align: str = "mount") -> Figure:
     ax = fig.subplots()
     for i, arm in enumerate(arms):
         s, robot = style(i), arm.robot
-        mount, shoulder = side_coordinates(robot, np.vstack([np.zeros(3), shoulder_home(robot)]))
+        mount, shoulder = upright(robot, side_coordinates(robot, np.vstack([np.zeros(3), shoulder_home(robot)])))
         zero, other, what = (mount, shoulder, "shoulder") if align == "mount" else (shoulder, mount, "mount")
         lines = side_section(robot, arm.envelope) if arm.envelope is not None else []
-        for k, line in enumerate(lines):
-            hv = (line - zero) * 1000
-            ax.plot(hv[:, 0], hv[:, 1], **s.line(), label=robot.name if k == 0 else None)
-        ax.plot(*((other - zero) * 1000), marker=s.marker, color=s.color, ms=7, ls="none",
-                label=f"{robot.name}: {what}" if lines else f"{robot.name} (no envelope)")  # fmt: skip
+        for line in lines:
+            hv = (upright(robot, line) - zero) * 1000
+            ax.plot(hv[:, 0], hv[:, 1], **s.line())
+        ax.plot(*((other - zero) * 1000), marker=s.marker, color=s.color, ms=7, ls="none")
+        ax.plot([], [], **s.line(), marker=s.marker, ms=7,
+                label=f"{robot.name} (marker: its {what})" if lines else f"{robot.name} (no envelope)")  # fmt: skip
     ax.plot([0], [0], "+", color="black", ms=14, mew=1.5)
     ax.axhline(0.0, color="grey", lw=0.5)
     ax.axvline(0.0, color="grey", lw=0.5)
     _finish(ax, fig, "horizontal, in the plane through joint 1's axis and the arm at home (mm)",
-            "height (mm)", "Work envelopes, side sections through joint 1's axis, one scale\n"
-            f"{origin_label(align)} (+)", len(arms))  # fmt: skip
+            "height (mm, up the mounting frame's z)",
+            f"Work envelopes, side sections through joint 1's axis, one scale\n{origin_label(align)} (+)",
+            len(arms))  # fmt: skip
     return fig
 
 

@@ -5,7 +5,8 @@
   (:func:`~mjws.pictures.dexterity_plots.section`) that holds the shoulder, against the horizontal distance
   from the common origin;
 * ``compare_hist.png`` — how the reachable volume divides over the index: the volume of the reached cells
-  (rings or voxels, :meth:`~mjws.dexterity.map.DexterityMap.cell_volumes`) per index bin;
+  (rings or voxels, :meth:`~mjws.dexterity.map.DexterityMap.cell_volumes`) per index bin, as a share of the
+  arm's reachable volume (arms of different sizes on one axis);
 * ``compare_tasks.png`` — with tasks, a panel per arm on one scale: the envelope's outline from above at the
   arm's best base (:mod:`mjws.placement`), the base and its yaw, the tasks (filled: reached, open: not).
 """
@@ -66,7 +67,7 @@ def plot_index(arms: list[ArmResult], align: str = "mount") -> Figure:
     ax.set_ylim(0.0, 1.02)
     ax.grid(True, lw=0.3, alpha=0.5)
     ax.axvline(0.0, color="grey", lw=0.5)
-    ax.legend(fontsize=9, loc="upper right")
+    ax.legend(fontsize=9, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=min(len(arms), 5), frameon=False)
     ax.set_title("Reachability index along the horizontal line through each shoulder (arm at home)\n"
                  f"section through joint 1's axis; {origin_label(align)}", fontsize=10)  # fmt: skip
     return fig
@@ -81,12 +82,14 @@ def plot_hist(arms: list[ArmResult]) -> Figure:
         m, s = arm.dexterity, style(i)
         reached = m.hits.reshape(m.cell_shape) > 0
         vol, _ = np.histogram(m.index()[reached], bins=edges, weights=m.cell_volumes()[reached])
-        ax.stairs(vol, edges, **s.line(), label=f"{arm.robot.name} ({vol.sum():.2f} m³ reached)")
+        total = float(vol.sum())
+        ax.stairs(vol / total if total > 0 else vol, edges, **s.line(), label=f"{arm.robot.name} ({total:.2f} m³)")
     ax.set_xlabel("reachability index (fraction of direction × roll cells reached)")
-    ax.set_ylabel(f"volume per {1 / _BINS:g} of index (m³)")
+    ax.set_ylabel(f"share of the arm's reachable volume per {1 / _BINS:g} of index")
     ax.grid(True, lw=0.3, alpha=0.5)
-    ax.legend(fontsize=9, loc="upper left")
-    ax.set_title("How each arm's reachable volume divides over the reachability index", fontsize=10)
+    ax.legend(fontsize=9, loc="upper left", title="arm (reachable volume)", title_fontsize=9)
+    ax.set_title("How each arm's reachable volume divides over the reachability index (cells weighted by volume)",
+                 fontsize=10)  # fmt: skip
     return fig
 
 

@@ -128,7 +128,8 @@ def compare(
         seed: The seed of every stream.
         voxel: The workspace's voxel edge [m].
         map_voxel: The dexterity map's cell edge [m].
-        directions, rolls: The map's orientation cells.
+        directions: The map's approach-direction cells.
+        rolls: The map's roll bins.
         tasks: Task poses (world frame): each arm placed for them (:func:`~mjws.placement.search.place_base`).
         scene: The tasks' cell (MJCF; default the floor plane).
         z: Height of the mount in the cell [m].

@@ -23,7 +23,7 @@ if TYPE_CHECKING:
 
     from mjws.kinematics.robot import Robot
 
-__all__ = ["Style", "origin_label", "save", "shoulder_home", "style"]
+__all__ = ["Style", "origin_label", "save", "shoulder_home", "style", "upright"]
 
 _COLOURS = ("#0072B2", "#E69F00", "#000000", "#CC79A7", "#009E73", "#D55E00", "#56B4E9", "#999999")
 _DASHES: tuple[Any, ...] = ("-", (0, (6, 2)), (0, (1, 1.5)), (0, (6, 2, 1, 2)), (0, (3, 1, 1, 1, 1, 1)),
@@ -52,6 +52,13 @@ def style(i: int) -> Style:
 def shoulder_home(robot: Robot) -> ArrayF:
     """``(3,)`` the shoulder (:mod:`mjws.kinematics.references`) with the arm at home, mounting frame [m]."""
     return np.asarray(references(robot).shoulder(robot, robot.home)[0], dtype=np.float64)
+
+
+def upright(robot: Robot, hv: ArrayF) -> ArrayF:
+    """Side-view coordinates ``(K, 2)`` (:func:`mjws.pictures.datasheet.side_coordinates`: the height runs along
+    joint 1's axis) turned so that the height runs up the mounting frame's z: flipped where the axis points
+    down (the Gen3's DH frame 0 is turned over by its first, fixed row)."""
+    return hv * np.array([1.0, -1.0]) if references(robot).axis_dir[2] < 0 else hv
 
 
 def origin_label(align: str) -> str:
