@@ -281,3 +281,15 @@ def test_each_arm_has_its_own_colour_dashes_and_marker() -> None:
     looks = [style(i) for i in range(8)]
     for attr in ("color", "linestyle", "marker"):
         assert len({str(getattr(s, attr)) for s in looks}) == 8, attr
+
+
+def test_the_least_recently_used_entries_go(tmp_path, monkeypatch) -> None:
+    monkeypatch.setattr(rcache, "MAX_ENTRIES", 2)
+    robot = mjws.load_robot("ur5e")
+    for seed in (1, 2):
+        rcache.cached_workspace(robot, 1 << 12, seed=seed, voxel=VOXEL, cache=tmp_path)
+    assert rcache.cached_workspace(robot, 1 << 12, seed=1, voxel=VOXEL, cache=tmp_path)[1] == "hit"  # touched
+    rcache.cached_workspace(robot, 1 << 12, seed=3, voxel=VOXEL, cache=tmp_path)  # a third: seed 2's goes
+    assert len([p for p in tmp_path.iterdir() if not p.name.startswith(".")]) == 2
+    assert rcache.cached_workspace(robot, 1 << 12, seed=1, voxel=VOXEL, cache=tmp_path)[1] == "hit"
+    assert rcache.cached_workspace(robot, 1 << 12, seed=2, voxel=VOXEL, cache=tmp_path)[1] == "miss"

@@ -14,7 +14,8 @@ SHA-256). The same rules as the kernel cache (:mod:`mjws.jit.diskcache`): the fo
 the user's), only regular files of the current user opened, no pickle anywhere (numpy arrays read with
 their headers checked first, :func:`mjws.core.arrays.read_npy`; JSON). An entry whose file does not match
 its recorded hash, or that does not read back, is recomputed and rewritten, never trusted; a cache folder
-that is not private is not used (one warning; the results are computed).
+that is not private is not used (one warning; the results are computed). The :data:`MAX_ENTRIES` most
+recently used entries are kept.
 """
 
 from __future__ import annotations
@@ -45,13 +46,24 @@ from mjws.spec.writer import spec_toml
 from mjws.workspace.result import Workspace
 from mjws.workspace.sampling import sample_workspace
 
-__all__ = ["Status", "cache_key", "cached_map", "cached_workspace", "load_workspace", "remember", "results_dir"]
+__all__ = [
+    "MAX_ENTRIES",
+    "Status",
+    "cache_key",
+    "cached_map",
+    "cached_workspace",
+    "load_workspace",
+    "remember",
+    "results_dir",
+]
 
 #: What a lookup found: ``"hit"`` (read from the cache), ``"miss"`` (computed, stored), ``"recomputed"`` (an
 #: entry was there but damaged: computed again, stored over it), ``"off"`` (no cache: computed, not stored).
 Status = Literal["hit", "miss", "recomputed", "off"]
 CacheArg = bool | str | Path | None
 _MAX_BYTES = 4 << 30  # a cached array's bound (the map's own bound is MAX_MAP_BYTES)
+#: Entries kept: storing one more removes the least recently used beyond this (an entry is a few MB).
+MAX_ENTRIES = 100
 _NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
 
 
@@ -137,7 +149,9 @@ def _lookup(root: Path, key: str, settings: dict[str, Any], read: Callable[[Path
     data = _read_own(folder / "result.npz")
     if entry.get("settings") != settings or entry.get("sha256") != hashlib.sha256(data).hexdigest():
         raise OSError(f"{folder}: its result does not match its entry")
-    return read(folder / "result.npz")  # the folder is private: nobody else could have swapped the file
+    result = read(folder / "result.npz")  # the folder is private: nobody else could have swapped the file
+    os.utime(folder)  # recently used: kept by _evict
+    return result
 
 
 def _store(root: Path, key: str, settings: dict[str, Any], robot: Robot, save: Callable[[Path], None]) -> None:
@@ -157,6 +171,22 @@ def _store(root: Path, key: str, settings: dict[str, Any], robot: Robot, save: C
         os.replace(tmp, old)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+    _evict(root)
+
+
+def _evict(root: Path) -> None:
+    """Removes the least recently used entries beyond :data:`MAX_ENTRIES` (a hit touches its entry)."""
+    entries = []
+    for e in os.scandir(root):
+        if not e.name.startswith(".") and e.is_dir(follow_symlinks=False):
+            entries.append((e.stat(follow_symlinks=False).st_mtime, e.name))
+    for _, name in sorted(entries, reverse=True)[MAX_ENTRIES:]:
+        aside = root / f".{name}.{secrets.token_hex(4)}.old"
+        try:
+            os.replace(root / name, aside)
+        except OSError:
+            continue  # another run removed or replaced it
+        shutil.rmtree(aside, ignore_errors=True)
 
 
 def _root(cache: CacheArg, warn: Callable[[str], None]) -> Path | None:
