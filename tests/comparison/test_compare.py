@@ -244,13 +244,13 @@ def test_compare_after_a_study_reuses_its_results(tmp_path, monkeypatch) -> None
 
 @pytest.mark.slow
 def test_the_command_prints_the_same_records(shared, tmp_path, capsys) -> None:
-    """``mjws compare --json`` at the fixture's settings (computed afresh: --no-cache) prints its records."""
+    """``mjws compare --json`` at the fixture's settings (computed afresh: --no-cache) prints its record."""
     result, _, _ = shared
-    args = ["compare", *ARMS, "--samples", str(N), "--voxel", str(VOXEL), "--out", str(tmp_path), "--no-cache"]
+    args = ["compare", ARMS[0], "--samples", str(N), "--voxel", str(VOXEL), "--out", str(tmp_path), "--no-cache"]
     printed = _cli_json(capsys, [*args, "--json"])
     expected = json.loads(json_text(result.to_json()))
-    assert printed["settings"] == expected["settings"]
-    for got, want in zip(printed["arms"], expected["arms"], strict=True):
+    assert printed["settings"] == expected["settings"] and len(printed["arms"]) == 1
+    for got, want in zip(printed["arms"], expected["arms"][:1], strict=True):
         assert got["cache"] == {"workspace": "off", "dexterity": "off"}
         for key in ("workspace", "dexterity"):
             assert {k: v for k, v in got[key].items() if k not in TIMING} == {

@@ -22,7 +22,7 @@ from mjws._version import __version__
 from mjws.comparison.arms import ArmResult
 from mjws.core.io import atomic_write_text, check_output_dir, check_output_file, json_text
 from mjws.core.limits import check_seed
-from mjws.errors import ArgumentError, MjwsError
+from mjws.errors import ArgumentError, ArgumentTypeError, MjwsError
 from mjws.formats.inputs import robot_inputs
 from mjws.formats.load import as_robot
 from mjws.kinematics.robot import Robot
@@ -67,7 +67,9 @@ def _label(source: Robot | str | Path) -> str:
 
 def _load(robots: Sequence[Robot | str | Path]) -> list[tuple[str, Robot]]:
     """Every arm loaded (one line naming the one that fails), names distinct."""
-    if isinstance(robots, (str, Path, Robot)) or not robots:
+    if isinstance(robots, (str, Path, Robot)):
+        raise ArgumentTypeError(f"robots must be a list of arms, got one ({type(robots).__name__}); write [{robots!r}]")
+    if not robots:
         raise ArgumentError("compare needs arms: give one or more bundled names, spec, URDF or MJCF files")
     loaded: list[tuple[str, Robot]] = []
     for source in robots:
