@@ -7,8 +7,6 @@ strict: true
 # The hooks' own files are not pages of the site.
 exclude_docs: |
   hooks/
-hooks:
-  - docs/hooks/renders.py  # serves ../renders/ (the study's committed pictures and report) without a copy in docs/
 
 theme:
   name: material
@@ -75,8 +73,8 @@ nav:
       - Envelope and data sheet: envelope.md
       - Base placement (mjws place): placement.md
       - The study: study.md
+      - Comparing arms (mjws compare): compare.md
       - Looking around in 3-D (mjws view, report.html): viewer.md
-      - The committed report: renders/report.md
   - Performance: performance.md
   - On a cluster (Dask): cluster.md
   - The paper's errata: errata.md
@@ -94,6 +92,7 @@ nav:
       - mjws.pictures: api/pictures.md
       - mjws.viewer: api/viewer.md
       - mjws.study: api/study.md
+      - mjws.comparison: api/comparison.md
       - mjws.cli: api/cli.md
       - mjws.errors: api/errors.md
   - Changelog: changelog.md

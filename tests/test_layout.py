@@ -21,7 +21,7 @@ MAX_LINES = 360  # "near 300" (DESIGN.md); the largest module today is the cross
 # package root (``mjws/__init__``, which hands everything out) and the 0.1 aliases sit above them all.
 LAYERS = [
     "core", "jit", "kinematics", "spec", "formats", "workspace", "dexterity", "placement", "pictures", "viewer",
-    "study", "cli",
+    "study", "comparison", "cli",
 ]  # fmt: skip
 FOUNDATION = {"mjws.errors", "mjws._types", "mjws._version", "mjws._gl"}
 TOP = {"mjws", "mjws._compat"}
