@@ -74,6 +74,7 @@ nav:
       - Base placement (mjws place): placement.md
       - The study: study.md
       - Comparing arms (mjws compare): compare.md
+      - Looking around in 3-D (mjws view, report.html): viewer.md
   - Performance: performance.md
   - On a cluster (Dask): cluster.md
   - The paper's errata: errata.md
@@ -89,6 +90,7 @@ nav:
       - mjws.dexterity: api/dexterity.md
       - mjws.placement: api/placement.md
       - mjws.pictures: api/pictures.md
+      - mjws.viewer: api/viewer.md
       - mjws.study: api/study.md
       - mjws.comparison: api/comparison.md
       - mjws.cli: api/cli.md

@@ -3,7 +3,7 @@
 file before any work.
 
 :mod:`~mjws.cli.place` holds ``mjws place`` and ``mjws reach --scene --base``; :mod:`~mjws.cli.compare`
-``mjws compare``.
+``mjws compare``; :mod:`~mjws.cli.view` ``mjws view``.
 
 Nothing imports the CLI. Exit codes: 0 ok, 1 a check failed, 2 bad input or usage (one line on stderr),
 3 an internal error (a bug in mjws), 130 interrupted.
