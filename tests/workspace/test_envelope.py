@@ -1,5 +1,6 @@
-"""The envelope mesh: closed forms (volume, topology), every bundled arm (closed, against the continuum
-volume), the files it writes (formats, units, header) and the command."""
+"""The best-estimate envelope mesh: closed forms (volume, topology; boxes on and off the lattice), every
+bundled arm (closed, against the continuum volume), the files it writes (formats, units, bound, header)
+and the command. The outer and inner bounds: tests/workspace/test_bounds.py."""
 
 from __future__ import annotations
 
@@ -11,15 +12,15 @@ import pytest
 import trimesh
 
 import mjws
-from helpers import CASES
+from helpers import CASES, box
 from mjws.cli import main
 from mjws.workspace.envelope import envelope_mesh
 
-# Closed forms at the default 2 cm voxels: (case, relative tolerance, Euler number, shells). The shells'
-# 1 % is the issue's bound (measured -0.07 % full, -0.24 % partial); the torus's tube (0.2 m radius around
-# a 0.05 m hollow core, two toroidal shells) is the sharpest curvature here (measured -1.4 %). Euler
-# numbers: 2 per sphere-like shell (the full shell is an outer sphere and an inner void), 0 per torus.
-CLOSED = [("full shell", 0.01, 4, 2), ("partial shell", 0.01, 2, 1), ("torus", 0.02, 0, 2)]
+# Closed forms at the default 2 cm voxels: (case, relative tolerance, Euler number, shells). 1 % is the
+# issue's bound (measured -0.03 % full shell, +0.03 % partial, +0.4 % for the hollow torus, whose 0.05 m
+# core is the sharpest curvature here: the samples' support overshoots a concave face by (h/2)²κ/2).
+# Euler numbers: 2 per sphere-like shell (the full shell is an outer sphere and an inner void), 0 per torus.
+CLOSED = [("full shell", 0.01, 4, 2), ("partial shell", 0.01, 2, 1), ("torus", 0.01, 0, 2)]
 
 
 @pytest.mark.parametrize(("case", "rel", "euler", "shells"), CLOSED)
@@ -33,21 +34,40 @@ def test_envelope_of_closed_forms(case: str, rel: float, euler: int, shells: int
     assert env.trimesh().volume > 0
 
 
+# A 0.3 × 0.5 × 0.7 m gantry box (three slides; the issue's case, -11 % before the samples were used),
+# its faces on the 2 cm lattice, half a voxel and a third of a voxel off it.
+OFFSETS = [0.0, 0.01, 0.02 / 3]
+
+
+@pytest.mark.parametrize("offset", OFFSETS, ids=["on the lattice", "half a voxel off", "a third off"])
+def test_flat_faces_on_and_off_the_lattice(offset: float) -> None:
+    """Within 1 % of the exact 0.105 m³ (measured -0.3 %, +0.2 %, 0.0 %); the control without the samples
+    (the occupancy alone) loses half a voxel per face on the lattice (measured -14.6 %)."""
+    o = offset
+    robot = box((o, 0.3 + o), (0.1 + o, 0.6 + o), (-0.26 + o, 0.44 + o))
+    ws = mjws.sample_workspace(robot, 4_000_000)
+    env = ws.envelope()
+    assert env.watertight and env.euler_number == 2 and env.moved_share > 0.9
+    assert env.volume_m3 == pytest.approx(0.105, rel=0.01)
+    if offset == 0.0:
+        assert ws.envelope(boundary_samples=0).volume_m3 < 0.105 * 0.9
+
+
 def test_the_level_and_inset_matter() -> None:
     """Controls: the plain 0.5 level of the binary field gives the voxel cover's overcount (+1.5 % and
     more on the shell), and no inset leaves +1 %: each correction moves the volume the stated way."""
     robot, exact, _ = CASES["full shell"]
     ws = mjws.sample_workspace(robot)
-    plain = envelope_mesh(ws, inset=0.0)
+    plain = envelope_mesh(ws, inset=0.0, boundary_samples=0)
     assert plain.volume_m3 > exact * 1.005
-    assert abs(ws.envelope().volume_m3 - exact) < abs(plain.volume_m3 - exact)
+    assert abs(ws.envelope(boundary_samples=0).volume_m3 - exact) < abs(plain.volume_m3 - exact)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", mjws.list_robots())
 def test_envelope_of_every_bundled_arm(name: str) -> None:
     """Closed, consistently wound, and enclosing the continuum volume within its stated error or 1 %
-    (measured -0.2 … -0.7 %)."""
+    (measured -0.2 … -0.7 %, the WAM -0.4 %)."""
     ws = mjws.sample_workspace(mjws.load_robot(name))
     env = ws.envelope()
     assert env.watertight and env.winding_consistent and env.volume_m3 > 0
@@ -71,9 +91,10 @@ def test_files_load_back_with_their_units(tmp_path, suffix: str) -> None:
     assert abs(mm.volume) == pytest.approx(env.volume_m3 * 1e9, rel=1e-5)
     head = (tmp_path / f"mm{suffix}").read_bytes()[:400]
     if suffix != ".glb":
-        assert b"units mm; mounting frame" in head
+        assert b"tool envelope, best bound, margin 0 mm; units mm; mounting frame" in head
     else:
-        assert b'"units":"mm"' in (tmp_path / f"mm{suffix}").read_bytes()
+        data = (tmp_path / f"mm{suffix}").read_bytes()
+        assert b'"units":"mm"' in data and b'"bound":"best"' in data and b'"margin_m":0.0' in data
 
 
 def test_envelope_command(tmp_path, capsys) -> None:
@@ -99,3 +120,18 @@ def test_a_workspace_without_volume_has_no_envelope(write_spec) -> None:
     ws = mjws.sample_workspace(mjws.load_robot(spec), 2_000_000)
     with pytest.raises(mjws.ArgumentError, match="no voxel block of the workspace is solid enough"):
         ws.envelope()
+
+
+def test_envelope_command_bounds(tmp_path, capsys) -> None:
+    """``--bound outer`` writes its margin into the JSON and the file's header; the arm's swept volume is
+    an outer bound only (exit 2, one line, nothing written)."""
+    out = tmp_path / "ur5e_outer.ply"
+    args = ["envelope", "ur5e", "-o", str(out), "--samples", "2000000", "--voxel", "0.05", "--json"]
+    assert main([*args, "--bound", "outer"]) == 0
+    m = json.loads(capsys.readouterr().out)
+    assert m["bound"] == "outer" and m["of"] == "tool" and m["margin_m"] > 0 and m["watertight"]
+    assert f"outer bound, margin {m['margin_m']:.4g} m; units m; mounting frame".encode() in out.read_bytes()[:400]
+    bad = tmp_path / "arm.stl"
+    assert main(["envelope", "ur5e", "-o", str(bad), "--of", "arm", "--bound", "inner"]) == 2
+    err = capsys.readouterr().err
+    assert "outer bound only" in err and len(err.strip().splitlines()) == 1 and not bad.exists()

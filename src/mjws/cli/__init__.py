@@ -2,7 +2,8 @@
 (:mod:`~mjws.cli.reach`: ``mjws reach``, in batches), :mod:`~mjws.cli.checks` checks every output path and input
 file before any work.
 
-:mod:`~mjws.cli.place` holds ``mjws place`` and ``mjws reach --scene --base``.
+:mod:`~mjws.cli.place` holds ``mjws place`` and ``mjws reach --scene --base``; :mod:`~mjws.cli.envelope`
+``mjws envelope``.
 
 Nothing imports the CLI. Exit codes: 0 ok, 1 a check failed, 2 bad input or usage (one line on stderr),
 3 an internal error (a bug in mjws), 130 interrupted.

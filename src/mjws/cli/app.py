@@ -25,7 +25,7 @@ from mjws._version import __version__
 
 # MuJoCo picks its GL backend at import time: mjws._gl (imported first by the package)
 # defaults MUJOCO_GL to egl and disarms an unusable value; matplotlib gets Agg.
-from mjws.cli import commands, place, reach
+from mjws.cli import commands, envelope, place, reach
 from mjws.core.limits import MAX_CHECK_SAMPLES, MAX_SAMPLES, MAX_SEED, MAX_TARGETS
 from mjws.errors import MjwsError, MjwsWarning
 
@@ -178,8 +178,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--samples", type=_positive_int, default=None, help="draw exactly N (default: until converged)")
     p.add_argument("--seed", type=_seed, default=0)
     p.add_argument("--voxel", type=_positive_float, default=0.02, metavar="M", help="voxel edge in metres (0.02)")
+    p.add_argument("--bound", choices=("best", "outer", "inner"), default=None,
+                   help="best estimate, outer bound (every sampled point and a margin) or inner bound "
+                        "(default: best; outer for --of arm)")  # fmt: skip
+    p.add_argument("--of", choices=("tool", "arm"), default="tool",
+                   help="the tool point's workspace, or the whole arm's swept collision geoms (tool)")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print the mesh's metrics as JSON")
-    p.set_defaults(func=commands.cmd_envelope)
+    p.set_defaults(func=envelope.cmd_envelope)
     p = add("study", "the whole study: models, cross-checks, workspaces, figures, report")
     p.add_argument("robots", nargs="*", metavar="ROBOT|SPEC", help="default: every bundled robot")
     p.add_argument("--samples", type=_positive_int, default=None, help="workspace samples (default: until converged)")

@@ -186,35 +186,6 @@ def _workspace(args: argparse.Namespace, robot: Robot, bar: Any, update: Any, cl
     return 0
 
 
-def cmd_envelope(args: argparse.Namespace) -> int:
-    robot = load_robot(args.robot)
-    out = checks.check_envelope(args)  # before the run
-    bar, update = progress_bar(f"{robot.name} workspace")
-    try:
-        ws = sample_workspace(robot, args.samples, seed=args.seed, voxel=args.voxel, progress=update)
-    finally:
-        bar.close()
-    env = ws.envelope()
-    env.save(out, units=args.units)
-    metrics = {
-        **env.metrics(),
-        "units": args.units,
-        "file": str(out),
-        "volume_continuum_m3": ws.volume_continuum_m3,
-        "volume_continuum_err_m3": ws.volume_continuum_err_m3,
-    }
-    if args.json:
-        print(json_text(metrics))
-    else:
-        closed = "watertight" if env.watertight and env.winding_consistent else "NOT watertight"
-        print(
-            f"{out}: {len(env.faces)} triangles, {env.shells} shell(s), {closed}, Euler number {env.euler_number}; "
-            f"encloses {env.volume_m3:.4f} m^3 (continuum volume {_m(ws.volume_continuum_m3)} ± "
-            f"{_m(ws.volume_continuum_err_m3)} m^3); vertices in {args.units}, mounting frame"
-        )
-    return 0
-
-
 def cmd_dexterity(args: argparse.Namespace) -> int:
     from mjws.dexterity.sampling import dexterity_map
 

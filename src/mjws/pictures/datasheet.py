@@ -131,7 +131,7 @@ def _finish(ax: Axes, xlabel: str, ylabel: str, title: str) -> None:
 def _top(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float]) -> Figure:
     from skimage import measure
 
-    from mjws.workspace.envelope import smoothed_occupancy
+    from mjws.workspace.surface import smoothed_occupancy
 
     c, _, e1, _ = _plane(robot)
     field, corner = smoothed_occupancy(ws, env.sigma)

@@ -10,7 +10,10 @@ Uses the kinematics, the fused kernel it generates (:mod:`~mjws.workspace.kernel
 * :mod:`~mjws.workspace.continuum` — the volume of the workspace itself, with its error;
 * :mod:`~mjws.workspace.collisions` — configurations in contact rejected (MuJoCo);
 * :mod:`~mjws.workspace.result` — :class:`Workspace`, the result and its files;
-* :mod:`~mjws.workspace.envelope` — :class:`Envelope`, the boundary as a closed mesh.
+* :mod:`~mjws.workspace.envelope` — :class:`Envelope`, the boundary as a closed mesh (best, outer, inner);
+* :mod:`~mjws.workspace.surface` — the best estimate: the smoothed occupancy's surface moved onto the samples;
+* :mod:`~mjws.workspace.bounds` — the outer and inner bounds of the voxel cover, the outer margin;
+* :mod:`~mjws.workspace.arm` — the whole arm's swept volume (its collision geoms), an outer bound.
 """
 
 from mjws.workspace.envelope import Envelope

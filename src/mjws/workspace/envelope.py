@@ -1,30 +1,27 @@
-"""The workspace as a surface: a closed triangle mesh of its boundary, for CAD, renders and drawings.
+"""The workspace as a surface: closed triangle meshes of its boundary, for CAD, renders, drawings and guarding.
 
-The occupancy grid (voxels hit at least once) is padded, smoothed with a Gaussian of ``σ`` voxels
-and cut by marching cubes (scikit-image, Lewiner's topology-consistent variant). The level is not
-0.5: a boundary voxel is occupied whether the true boundary crosses it near its outer or its inner
-face, so on average the boundary runs through the *middle* of the boundary voxels — half a voxel
-inside the cover's faces, where a smoothed step of width ``σ`` reads ``Φ(0.5/σ)``. That level
-removes the cover's overcount across an axis-aligned face. Across a face of normal ``n`` the cover
-reaches ``(h/2)·(|n_x| + |n_y| + |n_z|)`` past the boundary, so each vertex is then moved inwards along
-its normal by ``inset·h·(|n|₁ − 1)`` (``inset = 1/4``, calibrated on a spherical shell). Measured
-(``tests/test_envelope.py``): a full and a partial spherical shell within 0.3 % of their exact volumes,
-a hollow torus −1.4 %, every bundled arm within −0.2 … −0.7 % of its continuum volume (inside that
-volume's own error). The worst case is a flat face lying *on* the lattice (a box with round limits):
-the cover is exact there and the mesh loses half a voxel per face (−15 % on a 0.34 m box at 2 cm).
-Components smaller than ``min_component`` of the whole (sampling noise: one-voxel islands and
-pinholes) are dropped; inner voids larger than that are kept as inner shells, so the mesh bounds
-the workspace as a solid with cavities. trimesh checks the result: watertight, consistently wound,
-outward normals, its Euler number (2 per sphere-like shell, 0 per torus-like one).
+Three bounds of one sampled workspace (``bound=``), all in the mounting frame, in metres:
 
-Vertices are in the mounting frame, in metres (``units="mm"`` on writing scales them).
+* ``"best"`` — the best estimate of the boundary (:mod:`mjws.workspace.surface`: the smoothed occupancy's
+  iso-surface, each vertex then moved onto the support of the samples along its normal); within 1 % of the
+  exact volume on closed forms (boxes on and off the lattice, shells, a torus);
+* ``"outer"`` — contains every sampled point grown by a margin that covers the boundary not yet sampled
+  (:mod:`mjws.workspace.bounds`; the margin is in the file header and the metrics): for guarding;
+* ``"inner"`` — every point inside is at least a voxel deep in the voxel cover, so within ``√3·h`` of a reached
+  point (and, measured, reached by IK): for laying out a cell.
+
+The whole arm's swept volume (:mod:`mjws.workspace.arm`) is an ``"outer"`` envelope ``of="arm"``.
+Shells smaller than ``min_component`` of the whole (sampling noise: one-voxel islands and pinholes) are
+dropped; inner voids larger than that are kept as inner shells. trimesh checks the result: watertight,
+consistently wound, outward normals, its Euler number (2 per sphere-like shell, 0 per torus-like one).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -38,10 +35,12 @@ if TYPE_CHECKING:
 
     from mjws.workspace.result import Workspace
 
-__all__ = ["FORMATS", "Envelope", "check_mesh_path", "envelope_mesh", "smoothed_occupancy"]
+__all__ = ["BOUNDS", "FORMATS", "Bound", "Envelope", "check_mesh_path", "envelope_mesh", "mesh_envelope"]
 
 FORMATS = (".stl", ".ply", ".obj", ".glb")
-_PAD = 3
+#: The bounds an envelope can be (see the module doc).
+BOUNDS = ("best", "outer", "inner")
+Bound = Literal["best", "outer", "inner"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -56,7 +55,12 @@ class Envelope:
         watertight, winding_consistent: trimesh's checks.
         euler_number: ``V − E + F`` over all shells.
         shells: Number of connected shells (outer surface and inner voids).
-        voxel_m, sigma, level: The grid, the smoothing [voxels] and the iso level used.
+        voxel_m, sigma, level: The grid, the smoothing [voxels] and the iso level used (``best``).
+        bound: ``"best"``, ``"outer"`` or ``"inner"`` (see the module doc).
+        margin_m: The outer bound's margin beyond the sampled points [m] (0 for the others).
+        of: ``"tool"`` (the tool point's workspace) or ``"arm"`` (the swept volume of the arm's geoms).
+        guarantee: What the bound promises, in words (also in the metrics).
+        moved_share: The share of the best surface's vertices the samples moved (0 without samples).
     """
 
     robot: str
@@ -70,6 +74,11 @@ class Envelope:
     voxel_m: float
     sigma: float
     level: float
+    bound: str = "best"
+    margin_m: float = 0.0
+    of: str = "tool"
+    guarantee: str = ""
+    moved_share: float = 0.0
 
     def trimesh(self) -> trimesh.Trimesh:
         """The mesh as a :class:`trimesh.Trimesh`."""
@@ -90,8 +99,21 @@ class Envelope:
             "voxel_m": self.voxel_m,
             "sigma_voxels": self.sigma,
             "level": self.level,
+            "bound": self.bound,
+            "margin_m": self.margin_m,
+            "of": self.of,
+            "guarantee": self.guarantee,
+            "moved_share": self.moved_share,
             "frame": "mounting",
         }
+
+    def note(self, units: str) -> str:
+        """The header line of the files: what, which bound, the margin, the units, the frame."""
+        margin = self.margin_m * (1000.0 if units == "mm" else 1.0)
+        return (
+            f"mjws {self.of} envelope, {self.bound} bound, margin {margin:.4g} {units}; units {units}; "
+            f"mounting frame; {self.robot}"
+        )
 
     def save(self, path: str | Path, *, units: str = "m") -> Path:
         """Writes the mesh as ``.stl``, ``.ply``, ``.obj`` or ``.glb`` (by suffix), atomically.
@@ -106,7 +128,7 @@ class Envelope:
         mesh = self.trimesh()
         if units == "mm":
             mesh.apply_scale(1000.0)
-        note = f"mjws workspace envelope of {self.robot}; units {units}; mounting frame"
+        note = self.note(units)
         mesh.metadata["units"] = units
         mesh.metadata["comment"] = note
         if suffix == ".stl":
@@ -121,7 +143,9 @@ class Envelope:
         else:
             import trimesh
 
-            scene = trimesh.Scene(mesh, metadata={"extras": {"units": units, "frame": "mounting", "comment": note}})
+            extras = {"units": units, "frame": "mounting", "bound": self.bound, "margin_m": self.margin_m,
+                      "of": self.of, "comment": note}  # fmt: skip
+            scene = trimesh.Scene(mesh, metadata={"extras": extras})
             out = _as_bytes(scene.export(file_type="glb"))
         return atomic_write_bytes(p, out)
 
@@ -143,76 +167,71 @@ def check_mesh_path(path: str | Path) -> Path:
     return p
 
 
-def smoothed_occupancy(ws: Workspace, sigma: float) -> tuple[ArrayF, ArrayF]:
-    """The occupancy grid padded by a few voxels and Gaussian-smoothed (``σ`` voxels), and the position
-    of its element ``(0, 0, 0)``'s centre [m]."""
-    from scipy import ndimage
-
-    occ = np.pad((ws.grid > 0).astype(np.float64), _PAD)
-    field = ndimage.gaussian_filter(occ, sigma, mode="constant")
-    corner = np.asarray(ws.grid_origin_m) + (0.5 - _PAD) * ws.voxel_m
-    return field, corner
-
-
-def iso_level(sigma: float) -> float:
-    """The smoothed field's value at the centre of a boundary voxel of a flat face, half a voxel inside the
-    cover (see the module doc): with the filter's own discrete kernel ``w``, ``Σ_{k≥0} w(k) = ½ + w(0)/2``."""
-    from scipy import ndimage
-
-    impulse = np.zeros(64)
-    impulse[32] = 1.0
-    return 0.5 + 0.5 * float(ndimage.gaussian_filter1d(impulse, sigma, mode="constant")[32])
-
-
-def envelope_mesh(ws: Workspace, *, sigma: float = 0.7, min_component: float = 1e-3, inset: float = 0.25) -> Envelope:
-    """The envelope of a sampled workspace (see the module doc).
-
-    Args:
-        ws: The workspace (its occupancy grid).
-        sigma: Smoothing [voxels].
-        min_component: Shells enclosing less than this share of the total volume are dropped.
-    """
-    import trimesh
-    from skimage import measure
-
-    if not (ws.grid > 0).any():
-        raise ArgumentError(f"{ws.robot}: the workspace is empty (no voxel reached): no envelope")
-    field, corner = smoothed_occupancy(ws, sigma)
-    level = iso_level(sigma)
-    if field.max() <= level:
-        raise ArgumentError(
-            f"{ws.robot}: no voxel block of the workspace is solid enough for an envelope at {ws.voxel_m:g} m "
-            f"(it is thinner than ~2 voxels, or {ws.samples:,} samples are too few): use more samples or a smaller "
-            "voxel"
-        )
-    verts, faces, _, _ = measure.marching_cubes(
-        field, level=level, spacing=(ws.voxel_m,) * 3, method="lewiner", allow_degenerate=False
-    )
-    # marching_cubes winds its faces towards the low values' side reversed: flip so normals point out.
-    mesh = trimesh.Trimesh(verts + corner, faces[:, ::-1], process=True)
-    parts = mesh.split(only_watertight=False)
-    total = sum(abs(p.volume) for p in parts)
-    keep = [p for p in parts if abs(p.volume) >= min_component * total]
-    joined = trimesh.util.concatenate(keep) if len(keep) > 1 else keep[0]
-    assert isinstance(joined, trimesh.Trimesh)
-    mesh = joined
-    if inset:
-        # The cover reaches (h/2)·(|n_x| + |n_y| + |n_z|) past a boundary of normal n and the level took
-        # h/2 of it; the rest, (|n|₁ − 1)·h/2, is not all the mesh's (smoothing already rounds the
-        # staircase), and ``inset`` = 1/4 (half of it) is what brings the closed-form shell to its exact
-        # volume — calibrated there, then checked on the partial shell, the torus and every bundled arm.
-        n = np.asarray(mesh.vertex_normals)
-        mesh.vertices = mesh.vertices - n * (inset * ws.voxel_m * (np.abs(n).sum(axis=1) - 1.0))[:, None]
+def mesh_envelope(
+    robot: str, mesh: trimesh.Trimesh, shells: int, voxel: float, *, sigma: float = 0.0, level: float = 0.0, **kw: Any
+) -> Envelope:
+    """An :class:`Envelope` of a trimesh mesh, with trimesh's checks (``kw``: the bound's fields)."""
     return Envelope(
-        robot=ws.robot,
+        robot=robot,
         vertices=np.asarray(mesh.vertices, dtype=np.float64),
         faces=np.asarray(mesh.faces, dtype=np.int64),
         volume_m3=float(mesh.volume),
         watertight=bool(mesh.is_watertight),
         winding_consistent=bool(mesh.is_winding_consistent),
         euler_number=int(mesh.euler_number),
-        shells=len(keep),
-        voxel_m=ws.voxel_m,
+        shells=shells,
+        voxel_m=voxel,
         sigma=sigma,
         level=level,
+        **kw,
     )
+
+
+def envelope_mesh(
+    ws: Workspace,
+    *,
+    bound: Bound = "best",
+    sigma: float = 0.7,
+    min_component: float = 1e-3,
+    inset: float = 0.25,
+    boundary_samples: int = 1 << 21,
+) -> Envelope:
+    """The envelope of a sampled workspace (see the module doc).
+
+    Args:
+        ws: The workspace (its occupancy grid; the robot it was sampled from, for the best surface's samples).
+        bound: ``"best"``, ``"outer"`` or ``"inner"``.
+        sigma: Smoothing [voxels] of the best surface.
+        min_component: Shells enclosing less than this share of the total volume are dropped.
+        inset: The best surface's first inset (:mod:`mjws.workspace.surface`).
+        boundary_samples: Samples of the workspace's uniform stream the best surface is moved onto
+            (0: none; also when the workspace does not carry its robot).
+    """
+    from mjws.workspace import bounds, surface
+
+    if bound not in BOUNDS:
+        raise ArgumentError(f"bound must be one of {', '.join(BOUNDS)}, got {bound!r}")
+    if not (ws.grid > 0).any():
+        raise ArgumentError(f"{ws.robot}: the workspace is empty (no voxel reached): no envelope")
+    mesh, shells = surface.best_surface(ws, sigma, min_component, inset)
+    level = surface.iso_level(sigma)
+    h = ws.voxel_m
+    if bound == "best":
+        moved = 0.0
+        if boundary_samples > 0 and ws.model is not None:
+            points = surface.boundary_points(ws, ws.model, boundary_samples)
+            mesh, moved = surface.project_on_samples(mesh, points, ws.voxel_m)
+        return mesh_envelope(ws.robot, mesh, shells, h, sigma=sigma, level=level, bound="best", moved_share=moved,
+                             guarantee="best estimate of the boundary (no bound)")  # fmt: skip
+    if bound == "outer":  # the margin spreads the missing volume over the best surface (not yet moved: the same area)
+        margin = bounds.outer_margin(ws, float(mesh.area))
+        out = bounds.bound_surface(ws.grid, np.asarray(ws.grid_origin_m), h, "outer", margin)
+        what = f"contains every sampled point grown by {margin:.4g} m (the unsampled boundary's estimate)"
+    else:
+        margin = 0.0
+        out = bounds.bound_surface(ws.grid, np.asarray(ws.grid_origin_m), h, "inner")
+        what = (f"at least {bounds.INNER_DEPTH_VOXELS:g} voxel deep in the voxel cover: every point within "
+                f"{math.sqrt(3.0) * h:.4g} m of a sampled point, 99.9 % reached within "
+                f"{bounds.INNER_REACH_VOXELS * h:.4g} m (measured)")  # fmt: skip
+    out, shells = surface.clean_shells(out, min_component)
+    return mesh_envelope(ws.robot, out, shells, h, bound=bound, margin_m=margin, guarantee=what)

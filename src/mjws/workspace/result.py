@@ -18,6 +18,7 @@ from mjws._types import ArrayF, ArrayU32
 from mjws.core.io import atomic_open
 
 if TYPE_CHECKING:
+    from mjws.kinematics.robot import Robot
     from mjws.workspace.envelope import Envelope
 
 __all__ = ["Workspace"]
@@ -62,6 +63,7 @@ class Workspace:
         wrist_centre_horizontal_reach_m: Largest distance of the wrist centre from joint 1's axis [m].
         shoulder: How the shoulder was found: ``"intersecting"``, ``"common normal"``, ``"parallel"``
             (joints 1 and 2) or ``"one joint"``.
+        model: The robot sampled (the envelope draws more of its samples), or None.
     """
 
     robot: str
@@ -94,6 +96,7 @@ class Workspace:
     wrist_centre_reach_m: float | None = None
     wrist_centre_horizontal_reach_m: float | None = None
     shoulder: str | None = None
+    model: Robot | None = field(default=None, repr=False)
 
     @property
     def samples_per_s(self) -> float:
@@ -135,11 +138,12 @@ class Workspace:
             out["collisions"] = self.collisions
         return out
 
-    def envelope(self, **kwargs: Any) -> Envelope:
-        """The closed triangle mesh of this workspace's boundary (:func:`mjws.workspace.envelope.envelope_mesh`)."""
+    def envelope(self, bound: str = "best", **kwargs: Any) -> Envelope:
+        """A closed triangle mesh of this workspace's boundary: ``bound`` ``"best"``, ``"outer"`` or ``"inner"``
+        (:func:`mjws.workspace.envelope.envelope_mesh`)."""
         from mjws.workspace.envelope import envelope_mesh  # scikit-image and trimesh only when a mesh is asked for
 
-        return envelope_mesh(self, **kwargs)
+        return envelope_mesh(self, bound=bound, **kwargs)  # type: ignore[arg-type]
 
     def save(self, path: str | Path) -> None:
         """Writes grid, subsample and metrics to a ``.npz`` file, atomically."""

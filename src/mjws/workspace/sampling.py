@@ -188,6 +188,7 @@ def sample_workspace(
         wrist_centre_reach_m=float(reach[2]) if wrist else None,
         wrist_centre_horizontal_reach_m=float(reach[3]) if wrist else None,
         shoulder=references(robot).shoulder_kind,
+        model=robot,
     )
 
 

@@ -1,0 +1,119 @@
+"""Outer and inner bounds of a voxel cover, as closed meshes with a guarantee, and the outer margin.
+
+Both are cut by marching cubes from an exact distance field on the lattice of half-voxel nodes (the voxel
+corners, face and edge midpoints and centres; spacing ``s = h/2``). The cover is a union of closed voxel
+boxes whose corners are nodes, so the nearest point of the cover (or of its complement) to a node is a
+node too: the Euclidean distance transform of the nodes (SciPy) *is* the distance to the set there.
+
+* **outer** — the field ``T − dist(·, cover)`` with ``T = m + √3·s``: a point ``p`` within ``m`` of the
+  cover has every corner of its marching cube within ``m + √3·s`` of it (the distance is 1-Lipschitz, the
+  cube's diagonal is ``√3·s``), so every corner is positive and marching cubes puts ``p`` inside. Every
+  sample lies in an occupied voxel, so the mesh contains every sampled point grown by ``m``.
+* **inner** — the field ``dist(·, complement) − T`` with ``T = h + √3·s``: a point inside the mesh has a
+  positive corner within ``√3·s``, so it is at least one voxel deep inside the cover. The cover holds a
+  sample in each of its voxels, so every point of the inner mesh is within ``√3·h`` of a reached point;
+  measured, at least 99.9 % are reached within ``h/2`` (:data:`INNER_REACH_VOXELS`) by position-only IK, nearly
+  all exactly (every bundled arm; ``tests/workspace/test_bounds.py``). What it cannot see is an unreachable
+  slit thinner than a voxel inside the cover (the 6-DOF WAM has one near its plane of symmetry: 1 cm deep).
+
+The outer **margin** ``m`` covers the boundary not yet sampled: the convergence estimate of the volume
+still missing, ``ΔV = max(ρ·V, V_Chao1)`` (``ρ`` the geometric tail of the last doublings' growth, or the last
+doubling's relative growth where the tail has no estimate; ``V_Chao1`` the unseen-voxel estimate of
+:mod:`mjws.workspace.convergence`), spread over the best-estimate surface of area ``A``: ``m = ΔV / A``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+
+from mjws._types import ArrayF
+from mjws.core.limits import check_memory
+from mjws.errors import ArgumentError
+
+if TYPE_CHECKING:
+    import trimesh
+
+    from mjws.workspace.result import Workspace
+
+__all__ = ["INNER_DEPTH_VOXELS", "INNER_REACH_VOXELS", "bound_surface", "cover_nodes", "missing_volume", "outer_margin"]
+
+#: How deep inside the cover the inner mesh lies, at least [voxels].
+INNER_DEPTH_VOXELS = 1.0
+#: The inner bound's stated distance [voxels]: ≥ 99.9 % of the points inside it are reached this close (tested).
+INNER_REACH_VOXELS = 0.5
+_BYTES_PER_NODE = 40  # the masks, the distance (float64) and SciPy's feature transform (3 × int32), with slack
+
+
+def missing_volume(ws: Workspace) -> float:
+    """The volume still unsampled by the convergence estimate, ``max(ρ·V, V_Chao1)`` [m³] (module doc)."""
+    rho = ws.est_remaining_rel
+    if rho is None:
+        hist = ws.convergence
+        rho = (hist[-1][1] - hist[-2][1]) / hist[-1][1] if len(hist) >= 2 and hist[-1][1] > 0 else 0.0
+    return max(max(rho, 0.0) * ws.volume_m3, ws.chao1_missing_m3)
+
+
+def outer_margin(ws: Workspace, area_m2: float) -> float:
+    """The outer bound's margin ``m = ΔV / A`` [m]: the missing volume spread over the surface ``A`` [m²]."""
+    return missing_volume(ws) / area_m2 if area_m2 > 0 else 0.0
+
+
+def cover_nodes(occ: np.ndarray, pad: int) -> tuple[np.ndarray, np.ndarray, tuple[int, int, int]]:
+    """The half-voxel nodes of the cover's bounding box grown by ``pad`` voxels: which lie in the closed
+    cover, which in the closed complement, and the first voxel of the box (per axis)."""
+    from scipy import ndimage
+
+    idx = np.nonzero(occ)
+    lo = [int(a.min()) for a in idx]
+    hi = [int(a.max()) + 1 for a in idx]
+    crop = occ[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]]
+    crop = np.pad(crop, pad)
+    check_memory(
+        _BYTES_PER_NODE * int(np.prod([2 * n + 1 for n in crop.shape])),
+        f"the bound's distance field ({' × '.join(str(2 * n + 1) for n in crop.shape)} half-voxel nodes)",
+        "use a larger voxel",
+    )
+    centres = np.zeros([2 * n + 1 for n in crop.shape], dtype=bool)
+    centres[1::2, 1::2, 1::2] = crop
+    cube = np.ones((3, 3, 3), dtype=bool)
+    inside = ndimage.binary_dilation(centres, cube)  # the 27 nodes of each occupied voxel's closed box
+    centres[1::2, 1::2, 1::2] = ~crop
+    outside = ndimage.binary_dilation(centres, cube)
+    outside[[0, -1], :, :] = outside[:, [0, -1], :] = outside[:, :, [0, -1]] = True
+    return inside, outside, (lo[0] - pad, lo[1] - pad, lo[2] - pad)
+
+
+def bound_surface(
+    ws_grid: np.ndarray, origin: ArrayF, voxel: float, bound: Literal["outer", "inner"], margin: float = 0.0
+) -> trimesh.Trimesh:
+    """The outer (grown by ``margin`` [m]) or inner bound of the cover of ``ws_grid > 0`` (module doc)."""
+    import trimesh
+    from scipy import ndimage
+    from skimage import measure
+
+    occ = np.asarray(ws_grid) > 0
+    if not occ.any():
+        raise ArgumentError("the cover is empty: no bound")
+    s = voxel / 2.0
+    diag = math.sqrt(3.0) * s
+    if bound == "outer":
+        t = margin + diag * (1.0 + 1e-9)
+        inside, _, first = cover_nodes(occ, math.ceil(t / voxel) + 2)
+        field = t - ndimage.distance_transform_edt(~inside) * s
+    else:
+        t = INNER_DEPTH_VOXELS * voxel + diag * (1.0 + 1e-9)
+        _, outside, first = cover_nodes(occ, 2)
+        field = ndimage.distance_transform_edt(~outside) * s - t
+        if field.max() <= 0.0:
+            raise ArgumentError(
+                f"no part of the workspace is more than {t:.3g} m deep inside its voxel cover: no inner bound at "
+                f"{voxel:g} m (use a smaller voxel)"
+            )
+    verts, faces, _, _ = measure.marching_cubes(
+        field, level=0.0, spacing=(s,) * 3, method="lewiner", allow_degenerate=False
+    )
+    corner = np.asarray(origin) + np.asarray(first) * voxel
+    return trimesh.Trimesh(verts + corner, faces[:, ::-1], process=True)

@@ -1,0 +1,85 @@
+"""The outer and inner bounds of the tool point's workspace: containment of independent samples, the
+margin's derivation, reachability of the inner mesh by IK, on closed forms and on every bundled arm."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import mjws
+from helpers import CASES, random_q
+from mjws.workspace.bounds import INNER_REACH_VOXELS, missing_volume
+
+
+def _inside(env: mjws.Envelope, points: np.ndarray) -> np.ndarray:
+    """trimesh's ray-parity containment (an independent test of the mesh, not of its field)."""
+    return env.trimesh().contains(points)
+
+
+def _independent_points(robot: mjws.Robot, n: int, seed: int) -> np.ndarray:
+    """Tool positions by the plain-numpy reference chain at configurations of another generator."""
+    return robot.fk_reference(random_q(robot, n, seed))[:, :3, 3]
+
+
+def _reached_share(robot: mjws.Robot, env: mjws.Envelope, n: int, seed: int) -> float:
+    """The share of points drawn uniformly inside ``env`` that position-only IK reaches within the inner
+    bound's stated distance, half a voxel (most are reached exactly: IK's 1e-9 m)."""
+    rng = np.random.default_rng(seed)
+    lo, hi = env.vertices.min(axis=0), env.vertices.max(axis=0)
+    cand = rng.uniform(lo, hi, (8 * n, 3))
+    pts = cand[_inside(env, cand)][:n]
+    assert len(pts) == n
+    T = np.tile(np.eye(4), (n, 1, 1))
+    T[:, :3, 3] = pts
+    res = mjws.solve_ik(robot, T, position_only=True, pos_tol=INNER_REACH_VOXELS * env.voxel_m, seed=seed)
+    return float(np.mean(res.success))
+
+
+def test_bounds_of_the_partial_shell() -> None:
+    """Outer ⊇ every point of a second run (another seed) and of the reference FK; inner ⊆ the exact set,
+    so its volume is below the exact one and the outer's above; the margin is ΔV / A as documented."""
+    robot, exact, _ = CASES["partial shell"]
+    ws = mjws.sample_workspace(robot, 2_000_000, voxel=0.03)
+    outer, inner = ws.envelope("outer"), ws.envelope("inner")
+    assert outer.watertight and inner.watertight and outer.shells == inner.shells == 1
+    assert inner.volume_m3 < exact < outer.volume_m3
+    best_area = float(ws.envelope("best", boundary_samples=0).trimesh().area)
+    assert outer.margin_m == pytest.approx(missing_volume(ws) / best_area, rel=1e-9)
+    second = mjws.sample_workspace(robot, 1_000_000, seed=7, voxel=0.03).points
+    assert _inside(outer, second).all()
+    assert _inside(outer, _independent_points(robot, 50_000, 11)).all()
+    # The inner bound is at least one voxel deep inside the cover: the exact shell holds it (a point of the
+    # inner mesh outside the exact set would be reached by nothing: checked by IK below).
+    assert _reached_share(robot, inner, 2000, 5) >= 0.999
+
+
+def test_inner_is_inside_the_exact_set() -> None:
+    """The full shell's inner mesh lies between the exact radii 0.3 and 0.8 m (to the voxel), the outer
+    mesh outside them."""
+    robot, _, _ = CASES["full shell"]
+    ws = mjws.sample_workspace(robot, 4_000_000, voxel=0.04)
+    inner, outer = ws.envelope("inner"), ws.envelope("outer")
+    r_in = np.linalg.norm(inner.vertices, axis=1)
+    assert r_in.min() > 0.3 and r_in.max() < 0.8
+    # The outer mesh: no vertex inside the exact shell's interior (0.3, 0.8) by more than rounding.
+    r_out = np.linalg.norm(outer.vertices, axis=1)
+    assert not ((r_out > 0.3 + 1e-9) & (r_out < 0.8 - 1e-9)).any()
+    assert outer.margin_m >= 0.0 and math.isfinite(outer.margin_m)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", mjws.list_robots())
+def test_bounds_of_every_bundled_arm(name: str) -> None:
+    """At cheap settings (4 cm, 2^22 samples): inner < best < outer; outer contains a second run's points
+    and reference-FK points; points inside the inner mesh are reached by IK within half a voxel (≥ 99.9 %;
+    the 6-DOF WAM's 4 cm inner mesh holds a 1 cm slit of unreachable points near its plane of symmetry)."""
+    robot = mjws.load_robot(name)
+    ws = mjws.sample_workspace(robot, 1 << 22, voxel=0.04)
+    best, outer, inner = (ws.envelope(b) for b in ("best", "outer", "inner"))
+    assert all(e.watertight and e.winding_consistent for e in (best, outer, inner))
+    assert inner.volume_m3 < best.volume_m3 < outer.volume_m3
+    assert _inside(outer, mjws.sample_workspace(robot, 1 << 21, seed=3, voxel=0.04).points).all()
+    assert _inside(outer, _independent_points(robot, 20_000, 13)).all()
+    assert _reached_share(robot, inner, 1000, 2) >= 0.999
