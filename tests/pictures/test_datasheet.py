@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import mjws
-from mjws.pictures.datasheet import _side, _top, dimensions, draw_datasheet
+from mjws.pictures.datasheet import _side, _top, arm_dimensions, dimensions, draw_datasheet
+from mjws.workspace.arm import arm_envelope
 
 
 @pytest.mark.parametrize("name", ["wam7", "ur5e"])
@@ -47,3 +48,24 @@ def test_a_locked_joint_1_has_no_range_sector() -> None:
     assert d["joint1_range_deg"] == 0.0
     texts = [t.get_text() for t in _top(robot, ws, ws.envelope(), d).axes[0].texts]
     assert "joint 1 locked" in texts and not any(t.startswith("joint 1: ") for t in texts)
+
+
+def test_the_restricted_space_is_outlined_with_the_arms_reach(tmp_path) -> None:
+    """With the whole arm's swept volume both views outline it, labelled with its largest distance from
+    the shoulder and from joint 1's axis — the arm mesh's own vertices, and beyond the tool point's reach
+    (the geoms have a radius)."""
+    robot = mjws.load_robot("ur5e")
+    ws = mjws.sample_workspace(robot, 2_000_000, voxel=0.05)
+    arm = arm_envelope(robot, voxel=0.06, max_configs=1 << 12)
+    d = dimensions(robot, ws) | arm_dimensions(robot, arm)
+    shoulder = mjws.kinematics.references.references(robot).shoulder(robot, robot.home)[0]
+    assert d["arm_reach_mm"] == pytest.approx(1000 * np.linalg.norm(arm.vertices - shoulder, axis=1).max())
+    assert d["arm_reach_mm"] > d["shoulder_reach_mm"] and d["arm_horizontal_reach_mm"] > d["horizontal_reach_mm"]
+    env = ws.envelope()
+    legends = [
+        t.get_text() for fig in (_side(robot, ws, env, d, arm), _top(robot, ws, env, d, arm))
+        for t in fig.axes[0].get_legend().get_texts()
+    ]  # fmt: skip
+    assert f"restricted space (whole arm; R {d['arm_reach_mm']:.0f} from the shoulder)" in legends
+    assert f"restricted space (whole arm; R {d['arm_horizontal_reach_mm']:.0f} from joint 1's axis)" in legends
+    assert len(draw_datasheet(robot, ws, tmp_path, env, arm)) == 6

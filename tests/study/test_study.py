@@ -211,6 +211,14 @@ def test_report_holds_the_envelope(study) -> None:
         assert m["envelope"]["watertight"] and m["envelope"]["volume_m3"] == r.envelope.volume_m3
         assert f"encloses {m['envelope']['volume_m3']:.3f} m³" in text
         assert f"reach from the shoulder {m['datasheet_mm']['shoulder_reach_mm']:.0f} mm" in text
+        # The three bounds and the whole arm's swept volume, side by side, in the metrics and the report.
+        assert m["envelope_volume_best_m3"] == r.envelope.volume_m3
+        assert m["envelope_volume_outer_m3"] > m["envelope_volume_best_m3"] and m["envelope_outer_margin_m"] >= 0
+        assert m["arm_swept_volume_m3"] > m["envelope_volume_best_m3"] and m["datasheet_mm"]["arm_reach_mm"] > 0
+        assert f"outer {m['envelope_volume_outer_m3']:.3f} m³" in text
+        assert f"{m['arm_swept_volume_m3']:.3f} m³" in text
+        for b in ("outer", "arm"):
+            assert trimesh.load(study.out_dir / r.robot.name / f"envelope_{b}.stl", force="mesh").is_watertight
 
 
 @pytest.mark.slow

@@ -7,7 +7,10 @@ the mesh's level); the arm at home is drawn in both. Dimensions, each taken from
 metrics (:func:`dimensions`, compared with them in ``tests/test_datasheet.py``): the maximum reach from
 the shoulder, the reach above and below the shoulder (the envelope's extremes along the axis), the
 largest distance from joint 1's axis, the inner dead zone (the cylinder about joint 1's axis that no
-sample entered) and joint 1's range sector. Each view is written as PNG, SVG and PDF.
+sample entered) and joint 1's range sector. With the whole arm's swept volume (:mod:`mjws.workspace.arm`)
+both views also outline the restricted space (dashed: the space the arm and tool can occupy, an outer
+bound) with its largest distance from the shoulder and from joint 1's axis (:func:`arm_dimensions`). Each
+view is written as PNG, SVG and PDF.
 """
 
 from __future__ import annotations
@@ -32,9 +35,9 @@ if TYPE_CHECKING:
     from mjws.workspace.envelope import Envelope
     from mjws.workspace.result import Workspace
 
-__all__ = ["dimensions", "draw_datasheet"]
+__all__ = ["arm_dimensions", "dimensions", "draw_datasheet"]
 
-_INK, _FILL, _DIM = "#1f2d3d", "#cfe0f3", "#b03a2e"
+_INK, _FILL, _DIM, _ARM = "#1f2d3d", "#cfe0f3", "#b03a2e", "#6a3d9a"
 _BOX = {"facecolor": "white", "edgecolor": "none", "pad": 1.0}  # a dimension's label, legible over the lines
 
 
@@ -73,6 +76,19 @@ def dimensions(robot: Robot, ws: Workspace) -> dict[str, float]:
     }
 
 
+def arm_dimensions(robot: Robot, arm: Envelope) -> dict[str, float]:
+    """The restricted space's largest distance [mm] of any point of the arm's swept volume from the shoulder
+    and from joint 1's axis (the vertices of its outer-bound mesh)."""
+    c, a, _, _ = _plane(robot)
+    shoulder = references(robot).shoulder(robot, robot.home)[0]
+    v = arm.vertices
+    radial = np.linalg.norm((v - c) - np.outer((v - c) @ a, a), axis=1)
+    return {
+        "arm_reach_mm": 1000.0 * float(np.linalg.norm(v - shoulder, axis=1).max()),
+        "arm_horizontal_reach_mm": 1000.0 * float(radial.max()),
+    }
+
+
 def _joint1_range(robot: Robot) -> float:
     """The width [rad] of joint 1's range (0 where it is locked, as in the paper's 6-DOF WAM)."""
     row = robot.joint_rows[0]
@@ -89,7 +105,7 @@ def _dim(ax: Axes, p0: ArrayF, p1: ArrayF, label: str) -> None:
     ax.text(mid[0], mid[1], label, color=_DIM, fontsize=9, ha="center", va="center", bbox=_BOX)
 
 
-def _side(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float]) -> Figure:
+def _side(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float], arm: Envelope | None = None) -> Figure:
     c, a, e1, e2 = _plane(robot)
     section = env.trimesh().section(plane_origin=c, plane_normal=e2)
     fig = Figure(figsize=(8.5, 8.0), layout="constrained")
@@ -99,8 +115,13 @@ def _side(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float]) ->
             h, v = (line - c) @ e1 * 1000, line @ a * 1000
             ax.fill(h, v, color=_FILL, alpha=0.6, lw=0)
             ax.plot(h, v, color=_INK, lw=1.3)
-    arm = skeleton(robot)
-    ax.plot((arm - c) @ e1 * 1000, arm @ a * 1000, "-o", color="black", lw=2.5, ms=3.5, label="arm at home")
+    if arm is not None:
+        cut = arm.trimesh().section(plane_origin=c, plane_normal=e2)
+        label = f"restricted space (whole arm; R {dims['arm_reach_mm']:.0f} from the shoulder)"
+        for k, line in enumerate(cut.discrete if cut is not None else []):
+            ax.plot((line - c) @ e1 * 1000, line @ a * 1000, "--", color=_ARM, lw=1.1, label=label if k == 0 else None)
+    bones = skeleton(robot)
+    ax.plot((bones - c) @ e1 * 1000, bones @ a * 1000, "-o", color="black", lw=2.5, ms=3.5, label="arm at home")
     s = references(robot).shoulder(robot, robot.home)[0]
     sh, sv = float((s - c) @ e1) * 1000, float(s @ a) * 1000
     ax.plot([sh], [sv], "s", color=_DIM, ms=6, label="shoulder")
@@ -128,7 +149,26 @@ def _finish(ax: Axes, xlabel: str, ylabel: str, title: str) -> None:
     ax.grid(True, lw=0.3, alpha=0.5)
 
 
-def _top(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float]) -> Figure:
+def _arm_outline(ax: Axes, arm: Envelope, reach_mm: float) -> None:
+    """The restricted space seen from above: the arm mesh's vertices rasterised at half its voxel (the vertices
+    of its marching-cubes surface lie under half a voxel apart), gaps closed, holes filled, contoured."""
+    from scipy import ndimage
+    from skimage import measure
+
+    h = arm.voxel_m / 2
+    xy = arm.vertices[:, :2]
+    lo = xy.min(axis=0) - 2 * h
+    idx = np.floor((xy - lo) / h).astype(np.int64)
+    img = np.zeros(tuple(idx.max(axis=0) + 3), dtype=bool)
+    img[idx[:, 0], idx[:, 1]] = True
+    img = ndimage.binary_fill_holes(ndimage.binary_closing(img, iterations=2))
+    label = f"restricted space (whole arm; R {reach_mm:.0f} from joint 1's axis)"
+    for k, line in enumerate(measure.find_contours(img.astype(float), 0.5)):
+        x, y = (lo[0] + (line[:, 0] + 0.5) * h) * 1000, (lo[1] + (line[:, 1] + 0.5) * h) * 1000
+        ax.plot(x, y, "--", color=_ARM, lw=1.1, label=label if k == 0 else None)
+
+
+def _top(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float], arm: Envelope | None = None) -> Figure:
     from skimage import measure
 
     from mjws.workspace.surface import smoothed_occupancy
@@ -142,8 +182,10 @@ def _top(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float]) -> 
         x, y = (corner[0] + line[:, 0] * ws.voxel_m) * 1000, (corner[1] + line[:, 1] * ws.voxel_m) * 1000
         ax.fill(x, y, color=_FILL, alpha=0.6, lw=0)
         ax.plot(x, y, color=_INK, lw=1.3)
-    arm = skeleton(robot)
-    ax.plot(arm[:, 0] * 1000, arm[:, 1] * 1000, "-o", color="black", lw=2.5, ms=3.5, label="arm at home")
+    if arm is not None:
+        _arm_outline(ax, arm, dims["arm_horizontal_reach_mm"])
+    bones = skeleton(robot)
+    ax.plot(bones[:, 0] * 1000, bones[:, 1] * 1000, "-o", color="black", lw=2.5, ms=3.5, label="arm at home")
     cx, cy = c[0] * 1000, c[1] * 1000
     rh, rd = dims["horizontal_reach_mm"], dims["dead_zone_radius_mm"]
     ax.add_patch(Circle((cx, cy), rh, fill=False, ls="--", lw=0.8, color=_DIM))
@@ -178,14 +220,18 @@ def _top(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float]) -> 
     return fig
 
 
-def draw_datasheet(robot: Robot, ws: Workspace, out_dir: str | Path, env: Envelope | None = None) -> list[Path]:
-    """Writes ``envelope_side`` and ``envelope_top`` as ``.png``, ``.svg`` and ``.pdf`` into ``out_dir``."""
+def draw_datasheet(
+    robot: Robot, ws: Workspace, out_dir: str | Path, env: Envelope | None = None, arm: Envelope | None = None
+) -> list[Path]:
+    """Writes ``envelope_side`` and ``envelope_top`` as ``.png``, ``.svg`` and ``.pdf`` into ``out_dir`` (with the
+    restricted space of the whole arm's swept volume ``arm`` outlined, if given)."""
     import io
 
     env = env if env is not None else ws.envelope()
-    dims = dimensions(robot, ws)
+    dims = dimensions(robot, ws) | (arm_dimensions(robot, arm) if arm is not None else {})
     written = []
-    for name, fig in (("envelope_side", _side(robot, ws, env, dims)), ("envelope_top", _top(robot, ws, env, dims))):
+    views = (("envelope_side", _side(robot, ws, env, dims, arm)), ("envelope_top", _top(robot, ws, env, dims, arm)))
+    for name, fig in views:
         for fmt in ("png", "svg", "pdf"):
             buf = io.BytesIO()
             fig.savefig(buf, format=fmt, dpi=150)

@@ -46,6 +46,7 @@ STUDY_FILES = frozenset(
     [f"{v}.png" for v in _VIEWS] + [f"render_{v}.png" for v in _VIEWS]
     + [f"envelope_{v}.{x}" for v in ("side", "top") for x in ("png", "svg", "pdf")]
     + [f"dexterity_{k}.png" for k in ("index", "manipulability", "condition")]
+    + ["envelope_outer.stl", "envelope_inner.stl", "envelope_arm.stl"]
     + ["section_xz.png", "paper_frame.png", "envelope.stl", "animation.mp4", "animation.gif", "render_dexterity.png",
        "metrics.json", "crosscheck.json", "placement.json", "placement_map.png", "placement_render.png",
        "placement.mp4"]

@@ -151,7 +151,30 @@ def _envelope_lines(r: RobotResult, name: str) -> list[str]:
         f"mm, below it {d['below_shoulder_mm']:.0f} mm, from joint 1's axis {d['horizontal_reach_mm']:.0f} mm, "
         f"inner dead zone {dead}, joint 1 over {d['joint1_range_deg']:.0f}°.",
         "",
+        *_bound_lines(r, name),
         f"![envelope, side]({name}/envelope_side.png) ![envelope, top]({name}/envelope_top.png)",
+        "",
+    ]
+
+
+def _bound_lines(r: RobotResult, name: str) -> list[str]:
+    """The three bounds of the tool point's envelope and the whole arm's swept volume, side by side."""
+    b = r.bounds
+    if "outer" not in b:
+        return []
+    inner = f"{b['inner'].volume_m3:.3f} m³" if "inner" in b else "none (nowhere a voxel deep)"
+    arm = b.get("arm")
+    arm_text = (
+        f" The whole arm's swept volume (`{name}/envelope_arm.stl`, its collision geoms on {arm.voxel_m * 100:.0f} cm "
+        f"voxels, an outer bound, margin {arm.margin_m * 1000:.0f} mm): {arm.volume_m3:.3f} m³."
+        if arm is not None
+        else ""
+    )
+    return [
+        f"**Bounds** of the tool point's envelope: best {b['best'].volume_m3:.3f} m³, "
+        f"outer {b['outer'].volume_m3:.3f} m³ "
+        f"(`{name}/envelope_outer.stl`: every sampled point and a margin of {b['outer'].margin_m * 1000:.1f} mm), "
+        f"inner {inner} (`{name}/envelope_inner.stl`: at least a voxel deep in the sampled cover).{arm_text}",
         "",
     ]
 

@@ -3,7 +3,8 @@
 For each robot, ``DIR/<robot>/`` receives ``{iso,top,side_xz,side_yz}.png`` (matplotlib),
 ``section_xz.png``, ``render_{iso,top,side_xz,side_yz}.png`` (MuJoCo, offscreen; the arm inside the
 translucent envelope), ``animation.mp4`` (or ``.gif`` without an MP4 encoder), ``envelope.stl`` (metres,
-mounting frame), the data-sheet drawings ``envelope_{side,top}.{png,svg,pdf}``, the dexterity map's
+mounting frame; ``envelope_outer.stl``, ``envelope_inner.stl`` its bounds, ``envelope_arm.stl`` the whole arm's
+swept volume), the data-sheet drawings ``envelope_{side,top}.{png,svg,pdf}``, the dexterity map's
 ``dexterity_{index,manipulability,condition}.png`` and ``render_dexterity.png``, ``metrics.json`` (with
 the envelope, the drawing's dimensions and the map's metrics) and ``crosscheck.json``; ``DIR/report.md``
 gathers it all with the DH tables, the vendors' claims beside the computed values and the paper's
@@ -17,6 +18,7 @@ folder or report that holds what mjws did not write is refused unless ``force``
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import shutil
 import sys
@@ -38,7 +40,7 @@ from mjws.formats.inputs import robot_inputs
 from mjws.formats.load import load_robot
 from mjws.formats.mjcf import compile_model
 from mjws.kinematics.robot import Robot
-from mjws.pictures.datasheet import dimensions, draw_datasheet
+from mjws.pictures.datasheet import arm_dimensions, dimensions, draw_datasheet
 from mjws.pictures.dexterity_plots import plot_dexterity
 from mjws.pictures.dexterity_render import render_dexterity
 from mjws.pictures.plots import plot_frame_comparison, plot_section, plot_views
@@ -51,7 +53,8 @@ from mjws.spec.catalog import list_robots
 from mjws.study import outputs
 from mjws.study.claims import CLAIMS, PAPER_FRAME
 from mjws.study.report import format_report
-from mjws.workspace.envelope import Envelope
+from mjws.workspace.arm import arm_envelope
+from mjws.workspace.envelope import Envelope, bound_volumes
 from mjws.workspace.result import Workspace
 from mjws.workspace.sampling import sample_workspace
 
@@ -70,6 +73,7 @@ class RobotResult:
     render_problem: str | None = None
     seconds: dict[str, float] = field(default_factory=dict)
     placement: Placement | None = None
+    bounds: dict[str, Envelope] = field(default_factory=dict)  # "best", "outer", "inner", "arm"
 
 
 @dataclass
@@ -190,6 +194,20 @@ def _others(out: Path, names: list[str]) -> str:
     return f"\nAlso in this folder, from earlier runs and not part of this report: {', '.join(others)}.\n"
 
 
+#: The whole arm's swept volume is marked on voxels this many times the workspace's (it is an outer bound
+#: either way; the geoms' marking costs the voxels in their boxes, per configuration).
+ARM_VOXEL_FACTOR = 2.0
+
+
+def _bounds(robot: Robot, ws: Workspace, best: Envelope, seed: int) -> dict[str, Envelope]:
+    """The best, outer and inner envelopes (no inner where the workspace is nowhere a voxel deep) and the arm's."""
+    out = {"best": best, "outer": ws.envelope("outer")}
+    with contextlib.suppress(ArgumentError):
+        out["inner"] = ws.envelope("inner")
+    out["arm"] = arm_envelope(robot, seed=seed, voxel=ARM_VOXEL_FACTOR * ws.voxel_m)
+    return out
+
+
 def _run_robot(
     robot: Robot,
     folder: Path,
@@ -226,9 +244,11 @@ def _run_robot(
         env = ws.envelope()
     except ArgumentError as exc:  # a workspace too thin (or too sparsely sampled) to have a solid envelope
         warn(f"{exc} (no envelope.stl or data sheet; the renders show the sampled points)")
+    bounds: dict[str, Envelope] = {}
     if env is not None:
-        files.append(env.save(folder / "envelope.stl"))
-        files += draw_datasheet(robot, ws, folder, env)
+        bounds = _bounds(robot, ws, env, seed)
+        files += [e.save(folder / f"envelope{'' if b == 'best' else '_' + b}.stl") for b, e in bounds.items()]
+        files += draw_datasheet(robot, ws, folder, env, bounds["arm"])
     times["plots"] = time.perf_counter() - t
     bar.update()
     t = time.perf_counter()
@@ -254,7 +274,8 @@ def _run_robot(
     metrics = {**ws.metrics(), **_claim_fields(robot, ws)}
     if env is not None:
         metrics["envelope"] = env.metrics()
-        metrics["datasheet_mm"] = dimensions(robot, ws)
+        metrics.update(bound_volumes(env, bounds["outer"], bounds.get("inner"), bounds["arm"]))
+        metrics["datasheet_mm"] = dimensions(robot, ws) | arm_dimensions(robot, bounds["arm"])
     if dmap is not None:
         metrics["dexterity"] = dmap.metrics()
     if paper_ws is not None:
@@ -266,7 +287,7 @@ def _run_robot(
     files.append(atomic_write_text(folder / "crosscheck.json", json_text(check.to_dict()) + "\n"))
     bar.update()
     bar.close()
-    return RobotResult(robot, ws, check, paper_ws, dmap, env, files, render_problem, times)
+    return RobotResult(robot, ws, check, paper_ws, dmap, env, files, render_problem, times, bounds=bounds)
 
 
 def _place(robot: Robot, r: RobotResult, placing: tuple[Tasks, Cell], z: float, seed: int, folder: Path) -> Placement:

@@ -35,7 +35,16 @@ if TYPE_CHECKING:
 
     from mjws.workspace.result import Workspace
 
-__all__ = ["BOUNDS", "FORMATS", "Bound", "Envelope", "check_mesh_path", "envelope_mesh", "mesh_envelope"]
+__all__ = [
+    "BOUNDS",
+    "FORMATS",
+    "Bound",
+    "Envelope",
+    "bound_volumes",
+    "check_mesh_path",
+    "envelope_mesh",
+    "mesh_envelope",
+]
 
 FORMATS = (".stl", ".ply", ".obj", ".glb")
 #: The bounds an envelope can be (see the module doc).
@@ -235,3 +244,17 @@ def envelope_mesh(
                 f"{bounds.INNER_REACH_VOXELS * h:.4g} m (measured)")  # fmt: skip
     out, shells = surface.clean_shells(out, min_component)
     return mesh_envelope(ws.robot, out, shells, h, bound=bound, margin_m=margin, guarantee=what)
+
+
+def bound_volumes(best: Envelope, outer: Envelope, inner: Envelope | None, arm: Envelope | None) -> dict[str, Any]:
+    """The volumes of one run's bounds side by side (``metrics.json``'s keys): best, outer (and its margin),
+    inner (None where the workspace is nowhere a voxel deep), and the whole arm's swept volume."""
+    return {
+        "envelope_volume_best_m3": best.volume_m3,
+        "envelope_volume_outer_m3": outer.volume_m3,
+        "envelope_volume_inner_m3": inner.volume_m3 if inner is not None else None,
+        "envelope_outer_margin_m": outer.margin_m,
+        "arm_swept_volume_m3": arm.volume_m3 if arm is not None else None,
+        "arm_outer_margin_m": arm.margin_m if arm is not None else None,
+        "arm_voxel_m": arm.voxel_m if arm is not None else None,
+    }
