@@ -7,6 +7,12 @@ what keeps Mesa's software rasteriser (llvmpipe, no GPU) at a fraction of a seco
 image. The floor is drawn translucent so that the part of the workspace below the mount
 stays visible.
 
+The envelope is shown as a display copy (the files keep the exact mesh): smoothed by Taubin's
+λ|μ filter (trimesh; it shrinks a surface far less than plain Laplacian smoothing), which removes
+the marching-cubes ripple rings, and cut at the floor — the part above drawn blue, the part below
+the floor (space a floor-mounted arm cannot use) drawn orange and fainter. Each camera is framed on
+the envelope's bounding box (with the mount), and the floor sized to it.
+
 When no OpenGL context can be made, :class:`~mjws.errors.RenderError` says why in one line
 and how to fix it; callers (the study) then write everything else.
 """
@@ -57,7 +63,24 @@ MAX_POINTS = 20_000
 
 
 ENVELOPE_RGBA = (0.25, 0.5, 0.85, 0.28)
+BELOW_FLOOR_RGBA = (0.9, 0.5, 0.2, 0.16)  # the envelope's part below the floor
 SIDE_ELEVATION_DEG = 12.0  # the side renders look down this much, so that the floor shows
+TAUBIN = {"lamb": 0.5, "nu": 0.53, "iterations": 60}  # trimesh.smoothing.filter_taubin, display only
+_MARGIN = 1.08  # the frame's room around the envelope's bounding box
+
+
+def display_parts(envelope: Envelope, floor_z: float = 0.0) -> list[tuple[ArrayF, npt.NDArray[np.int64], tuple]]:
+    """The envelope as displayed: Taubin-smoothed, cut at the floor; ``(vertices, faces, rgba)`` above, below."""
+    import trimesh
+
+    mesh = envelope.trimesh().copy()
+    trimesh.smoothing.filter_taubin(mesh, **TAUBIN)
+    out = []
+    for sign, rgba in ((1.0, ENVELOPE_RGBA), (-1.0, BELOW_FLOOR_RGBA)):
+        part = trimesh.intersections.slice_mesh_plane(mesh, [0.0, 0.0, sign], [0.0, 0.0, floor_z], cap=False)
+        if part is not None and len(part.faces):
+            out.append((np.asarray(part.vertices), np.asarray(part.faces, dtype=np.int64), rgba))
+    return out
 
 
 def _scene_model(robot: Robot, envelope: Envelope | None) -> mujoco.MjModel:
@@ -65,19 +88,46 @@ def _scene_model(robot: Robot, envelope: Envelope | None) -> mujoco.MjModel:
     if envelope is None:
         return compile_model(robot)
     spec = mujoco.MjSpec.from_string(build_scene(robot), include={f"{robot.name}.xml": build_mjcf(robot).encode()})
-    mesh = spec.add_mesh()
-    mesh.name = "mjws_envelope"
-    mesh.uservert = envelope.vertices.astype(np.float32).ravel().tolist()
-    mesh.userface = envelope.faces.astype(np.int32).ravel().tolist()
-    mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
-    mesh.smoothnormal = True  # shade the marching-cubes facets as the smooth surface they approximate
-    geom = spec.worldbody.add_geom()
-    geom.type = mujoco.mjtGeom.mjGEOM_MESH
-    geom.meshname = "mjws_envelope"
-    geom.rgba = ENVELOPE_RGBA
-    geom.contype = geom.conaffinity = 0
-    geom.group = 2
+    for k, (verts, faces, rgba) in enumerate(display_parts(envelope)):
+        mesh = spec.add_mesh()
+        mesh.name = f"mjws_envelope{k}"
+        mesh.uservert = verts.astype(np.float32).ravel().tolist()
+        mesh.userface = faces.astype(np.int32).ravel().tolist()
+        mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
+        mesh.smoothnormal = True  # shade the marching-cubes facets as the smooth surface they approximate
+        geom = spec.worldbody.add_geom()
+        geom.type = mujoco.mjtGeom.mjGEOM_MESH
+        geom.meshname = mesh.name
+        geom.rgba = rgba
+        geom.contype = geom.conaffinity = 0
+        geom.group = 2
     return spec.compile()
+
+
+def _frame(model: mujoco.MjModel, robot: Robot, envelope: Envelope) -> None:
+    """Each named camera moved (its direction kept) to frame the envelope's bounding box and the mount, and the
+    floor sized to that box."""
+    lo = np.minimum(envelope.vertices.min(axis=0), robot.base[:3, 3])
+    hi = np.maximum(envelope.vertices.max(axis=0), robot.base[:3, 3])
+    centre = (lo + hi) / 2
+    corners = np.array(list(itertools.product(*zip(lo, hi, strict=True)))) - centre
+    for name in VIEW_NAMES:
+        cam = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
+        flat = np.zeros(9)
+        mujoco.mju_quat2Mat(flat, model.cam_quat[cam])
+        R = flat.reshape(3, 3)  # columns: image x, image y, towards the camera
+        half = _MARGIN * float(np.abs(corners @ R[:, :2]).max())
+        depth = float(np.abs(corners @ R[:, 2]).max())
+        if model.cam_projection[cam] == mujoco.mjtProjection.mjPROJ_ORTHOGRAPHIC:
+            model.cam_fovy[cam] = 2.0 * half  # an orthographic camera's fovy is the frame's height [m]
+            dist = depth + 2.0 * half
+        else:
+            dist = depth + half / np.tan(np.radians(model.cam_fovy[cam]) / 2.0)
+        model.cam_pos[cam] = centre + dist * R[:, 2]
+    floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    if floor >= 0:
+        model.geom_pos[floor][:2] = centre[:2]
+        model.geom_size[floor][:2] = _MARGIN * (hi[:2] - lo[:2]) / 2
 
 
 def _tilt_side_cameras(model: mujoco.MjModel, robot: Robot) -> None:
@@ -116,8 +166,10 @@ def renderer(
     """
     if _gl.GL_PROBLEM is not None:
         raise RenderError(f"no offscreen rendering: {_gl.GL_PROBLEM}; {_gl.FIX}")
-    model = _scene_model(robot, envelope)
+    model = _scene_model(robot, None if envelope is None else envelope)
     _tilt_side_cameras(model, robot)
+    if envelope is not None:
+        _frame(model, robot, envelope)  # after the tilt: the frame fits the tilted view
     model.vis.global_.offwidth = max(model.vis.global_.offwidth, size)
     model.vis.global_.offheight = max(model.vis.global_.offheight, size)
     floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")

@@ -160,9 +160,15 @@ def _envelope_lines(r: RobotResult, name: str) -> list[str]:
 def _bound_lines(r: RobotResult, name: str) -> list[str]:
     """The three bounds of the tool point's envelope and the whole arm's swept volume, side by side."""
     b = r.bounds
-    if "outer" not in b:
+    if "best" not in b:
         return []
     inner = f"{b['inner'].volume_m3:.3f} m³" if "inner" in b else "none (nowhere a voxel deep)"
+    outer = (
+        f"{b['outer'].volume_m3:.3f} m³ (`{name}/envelope_outer.stl`: every sampled point and a margin of "
+        f"{b['outer'].margin_m * 1000:.1f} mm)"
+        if "outer" in b
+        else "none (the sampling is too far from converged for its margin)"
+    )
     arm = b.get("arm")
     arm_text = (
         f" The whole arm's swept volume (`{name}/envelope_arm.stl`, its collision geoms on {arm.voxel_m * 100:.0f} cm "
@@ -171,9 +177,7 @@ def _bound_lines(r: RobotResult, name: str) -> list[str]:
         else ""
     )
     return [
-        f"**Bounds** of the tool point's envelope: best {b['best'].volume_m3:.3f} m³, "
-        f"outer {b['outer'].volume_m3:.3f} m³ "
-        f"(`{name}/envelope_outer.stl`: every sampled point and a margin of {b['outer'].margin_m * 1000:.1f} mm), "
+        f"**Bounds** of the tool point's envelope: best {b['best'].volume_m3:.3f} m³, outer {outer}, "
         f"inner {inner} (`{name}/envelope_inner.stl`: at least a voxel deep in the sampled cover).{arm_text}",
         "",
     ]

@@ -200,10 +200,13 @@ ARM_VOXEL_FACTOR = 2.0
 
 
 def _bounds(robot: Robot, ws: Workspace, best: Envelope, seed: int) -> dict[str, Envelope]:
-    """The best, outer and inner envelopes (no inner where the workspace is nowhere a voxel deep) and the arm's."""
-    out = {"best": best, "outer": ws.envelope("outer")}
-    with contextlib.suppress(ArgumentError):
-        out["inner"] = ws.envelope("inner")
+    """The best, outer and inner envelopes and the arm's. A bound that cannot be made is left out (None in the
+    metrics, "none" in the report): inner where the workspace is nowhere a voxel deep, outer where a run far from
+    converged estimates a margin too large to hold in memory."""
+    out = {"best": best}
+    for bound in ("outer", "inner"):
+        with contextlib.suppress(ArgumentError):
+            out[bound] = ws.envelope(bound)
     out["arm"] = arm_envelope(robot, seed=seed, voxel=ARM_VOXEL_FACTOR * ws.voxel_m)
     return out
 
@@ -274,7 +277,7 @@ def _run_robot(
     metrics = {**ws.metrics(), **_claim_fields(robot, ws)}
     if env is not None:
         metrics["envelope"] = env.metrics()
-        metrics.update(bound_volumes(env, bounds["outer"], bounds.get("inner"), bounds["arm"]))
+        metrics.update(bound_volumes(env, bounds.get("outer"), bounds.get("inner"), bounds["arm"]))
         metrics["datasheet_mm"] = dimensions(robot, ws) | arm_dimensions(robot, bounds["arm"])
     if dmap is not None:
         metrics["dexterity"] = dmap.metrics()

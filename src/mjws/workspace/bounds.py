@@ -69,13 +69,13 @@ def cover_nodes(occ: np.ndarray, pad: int) -> tuple[np.ndarray, np.ndarray, tupl
     idx = np.nonzero(occ)
     lo = [int(a.min()) for a in idx]
     hi = [int(a.max()) + 1 for a in idx]
-    crop = occ[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]]
-    crop = np.pad(crop, pad)
+    nodes = [2 * (b - a + 2 * pad) + 1 for a, b in zip(lo, hi, strict=True)]
     check_memory(
-        _BYTES_PER_NODE * int(np.prod([2 * n + 1 for n in crop.shape])),
-        f"the bound's distance field ({' × '.join(str(2 * n + 1) for n in crop.shape)} half-voxel nodes)",
-        "use a larger voxel",
+        _BYTES_PER_NODE * math.prod(nodes),
+        f"the bound's distance field ({' × '.join(map(str, nodes))} half-voxel nodes)",
+        "use a larger voxel, or more samples (a large outer margin means the sampling is far from converged)",
     )
+    crop = np.pad(occ[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]], pad)
     centres = np.zeros([2 * n + 1 for n in crop.shape], dtype=bool)
     centres[1::2, 1::2, 1::2] = crop
     cube = np.ones((3, 3, 3), dtype=bool)

@@ -246,14 +246,16 @@ def envelope_mesh(
     return mesh_envelope(ws.robot, out, shells, h, bound=bound, margin_m=margin, guarantee=what)
 
 
-def bound_volumes(best: Envelope, outer: Envelope, inner: Envelope | None, arm: Envelope | None) -> dict[str, Any]:
+def bound_volumes(
+    best: Envelope, outer: Envelope | None, inner: Envelope | None, arm: Envelope | None
+) -> dict[str, Any]:
     """The volumes of one run's bounds side by side (``metrics.json``'s keys): best, outer (and its margin),
-    inner (None where the workspace is nowhere a voxel deep), and the whole arm's swept volume."""
+    inner, and the whole arm's swept volume (None for a bound not made)."""
     return {
         "envelope_volume_best_m3": best.volume_m3,
-        "envelope_volume_outer_m3": outer.volume_m3,
+        "envelope_volume_outer_m3": outer.volume_m3 if outer is not None else None,
         "envelope_volume_inner_m3": inner.volume_m3 if inner is not None else None,
-        "envelope_outer_margin_m": outer.margin_m,
+        "envelope_outer_margin_m": outer.margin_m if outer is not None else None,
         "arm_swept_volume_m3": arm.volume_m3 if arm is not None else None,
         "arm_outer_margin_m": arm.margin_m if arm is not None else None,
         "arm_voxel_m": arm.voxel_m if arm is not None else None,
