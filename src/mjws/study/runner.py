@@ -53,7 +53,7 @@ from mjws.spec.catalog import list_robots
 from mjws.study import outputs
 from mjws.study.claims import CLAIMS, PAPER_FRAME
 from mjws.study.report import format_report
-from mjws.workspace.arm import arm_envelope
+from mjws.workspace.arm import FIRST, arm_envelope
 from mjws.workspace.envelope import Envelope, bound_volumes
 from mjws.workspace.result import Workspace
 from mjws.workspace.sampling import sample_workspace
@@ -197,17 +197,20 @@ def _others(out: Path, names: list[str]) -> str:
 #: The whole arm's swept volume is marked on voxels this many times the workspace's (it is an outer bound
 #: either way; the geoms' marking costs the voxels in their boxes, per configuration).
 ARM_VOXEL_FACTOR = 2.0
+ARM_CONFIGS = 1 << 17  # the most configurations the arm's swept volume draws
 
 
-def _bounds(robot: Robot, ws: Workspace, best: Envelope, seed: int) -> dict[str, Envelope]:
-    """The best, outer and inner envelopes and the arm's. A bound that cannot be made is left out (None in the
-    metrics, "none" in the report): inner where the workspace is nowhere a voxel deep, outer where a run far from
-    converged estimates a margin too large to hold in memory."""
+def _bounds(robot: Robot, ws: Workspace, best: Envelope, seed: int, samples: int | None) -> dict[str, Envelope]:
+    """The best, outer and inner envelopes and the arm's (its configurations: the study's ``samples`` where given,
+    4096 to 2^17). A bound that cannot be made is left out (None in the metrics, "none" in the report): inner where
+    the workspace is nowhere a voxel deep, outer where a run far from converged estimates a margin too large to
+    hold in memory."""
     out = {"best": best}
     for bound in ("outer", "inner"):
         with contextlib.suppress(ArgumentError):
             out[bound] = ws.envelope(bound)
-    out["arm"] = arm_envelope(robot, seed=seed, voxel=ARM_VOXEL_FACTOR * ws.voxel_m)
+    configs = ARM_CONFIGS if samples is None else min(ARM_CONFIGS, max(FIRST, samples))
+    out["arm"] = arm_envelope(robot, seed=seed, voxel=ARM_VOXEL_FACTOR * ws.voxel_m, max_configs=configs)
     return out
 
 
@@ -249,7 +252,7 @@ def _run_robot(
         warn(f"{exc} (no envelope.stl or data sheet; the renders show the sampled points)")
     bounds: dict[str, Envelope] = {}
     if env is not None:
-        bounds = _bounds(robot, ws, env, seed)
+        bounds = _bounds(robot, ws, env, seed, samples)
         files += [e.save(folder / f"envelope{'' if b == 'best' else '_' + b}.stl") for b, e in bounds.items()]
         files += draw_datasheet(robot, ws, folder, env, bounds["arm"])
     times["plots"] = time.perf_counter() - t
