@@ -41,7 +41,7 @@ OFFSETS = [0.0, 0.01, 0.02 / 3]
 
 @pytest.mark.parametrize("offset", OFFSETS, ids=["on the lattice", "half a voxel off", "a third off"])
 def test_flat_faces_on_and_off_the_lattice(offset: float) -> None:
-    """Within 1 % of the exact 0.105 m³ (measured -0.3 %, +0.2 %, 0.0 %); the control without the samples
+    """Within 1 % of the exact 0.105 m³ (measured -0.29 %, +0.22 %, +0.31 %); the control without the samples
     (the occupancy alone) loses half a voxel per face on the lattice (measured -14.6 %)."""
     o = offset
     robot = box((o, 0.3 + o), (0.1 + o, 0.6 + o), (-0.26 + o, 0.44 + o))

@@ -19,7 +19,7 @@ sample's maximum, ``(max − min)/(k − 1)`` over the ``k`` samples found (at m
 Where fewer than 8 samples are found the vertex stays. Three passes, each with the normals of the last,
 sharpen a box's edges. The support is exact on flat faces at any offset from the lattice; on a concave
 boundary of curvature ``κ`` it overshoots by at most ``(h/2)²·κ/2``. Measured (``tests/workspace/test_envelope.py``,
-2 cm): boxes from three slides on the lattice and a half and a third of a voxel off it within 0.3 %,
+2 cm): boxes from three slides on the lattice and a half and a third of a voxel off it within 0.4 %,
 spherical shells within 0.1 %, the hollow torus +0.4 %.
 """
 
