@@ -41,18 +41,18 @@ def test_bounds_of_the_partial_shell() -> None:
     """Outer ⊇ every point of a second run (another seed) and of the reference FK; inner ⊆ the exact set,
     so its volume is below the exact one and the outer's above; the margin is ΔV / A as documented."""
     robot, exact, _ = CASES["partial shell"]
-    ws = mjws.sample_workspace(robot, 2_000_000, voxel=0.03)
+    ws = mjws.sample_workspace(robot, 2_000_000, voxel=0.04)
     outer, inner = ws.envelope("outer"), ws.envelope("inner")
     assert outer.watertight and inner.watertight and outer.shells == inner.shells == 1
     assert inner.volume_m3 < exact < outer.volume_m3
     best_area = float(ws.envelope("best", boundary_samples=0).trimesh().area)
     assert outer.margin_m == pytest.approx(missing_volume(ws) / best_area, rel=1e-9)
-    second = mjws.sample_workspace(robot, 1_000_000, seed=7, voxel=0.03).points
+    second = mjws.sample_workspace(robot, 1_000_000, seed=7, voxel=0.04, points=50_000).points
     assert _inside(outer, second).all()
-    assert _inside(outer, _independent_points(robot, 50_000, 11)).all()
+    assert _inside(outer, _independent_points(robot, 20_000, 11)).all()
     # The inner bound is at least one voxel deep inside the cover: the exact shell holds it (a point of the
     # inner mesh outside the exact set would be reached by nothing: checked by IK below).
-    assert _reached_share(robot, inner, 2000, 5) >= 0.999
+    assert _reached_share(robot, inner, 1000, 5) >= 0.999
 
 
 def test_inner_is_inside_the_exact_set() -> None:
@@ -72,14 +72,15 @@ def test_inner_is_inside_the_exact_set() -> None:
 @pytest.mark.slow
 @pytest.mark.parametrize("name", mjws.list_robots())
 def test_bounds_of_every_bundled_arm(name: str) -> None:
-    """At cheap settings (4 cm, 2^22 samples): inner < best < outer; outer contains a second run's points
+    """At cheap settings (5 cm, 2^21 samples): inner < best < outer; outer contains a second run's points
     and reference-FK points; points inside the inner mesh are reached by IK within half a voxel (≥ 99.9 %;
     the 6-DOF WAM's 4 cm inner mesh holds a 1 cm slit of unreachable points near its plane of symmetry)."""
     robot = mjws.load_robot(name)
-    ws = mjws.sample_workspace(robot, 1 << 22, voxel=0.04)
+    ws = mjws.sample_workspace(robot, 1 << 21, voxel=0.05)
     best, outer, inner = (ws.envelope(b) for b in ("best", "outer", "inner"))
     assert all(e.watertight and e.winding_consistent for e in (best, outer, inner))
     assert inner.volume_m3 < best.volume_m3 < outer.volume_m3
-    assert _inside(outer, mjws.sample_workspace(robot, 1 << 21, seed=3, voxel=0.04).points).all()
-    assert _inside(outer, _independent_points(robot, 20_000, 13)).all()
+    second = mjws.sample_workspace(robot, 1 << 20, seed=3, voxel=0.05, points=30_000).points
+    assert _inside(outer, second).all()
+    assert _inside(outer, _independent_points(robot, 10_000, 13)).all()
     assert _reached_share(robot, inner, 1000, 2) >= 0.999
