@@ -29,6 +29,7 @@ import numpy.typing as npt
 from mjws._types import ArrayF
 from mjws.core.io import atomic_write_bytes
 from mjws.errors import ArgumentError
+from mjws.workspace.surface import iso_level, smoothed_occupancy  # noqa: F401  (their home until now: kept importable)
 
 if TYPE_CHECKING:
     import trimesh
