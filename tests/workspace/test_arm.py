@@ -13,14 +13,16 @@ import trimesh
 import mjws
 from helpers import random_q
 from mjws.formats.mjcf.scene import compile_model
-from mjws.workspace.arm import arm_envelope, collision_geoms, mark_geoms
+from mjws.workspace.arm import CAP_VOXELS, arm_envelope, collision_geoms, mark_geoms
 from mjws.workspace.bounds import bound_surface
 
 H = 0.02
 R = 0.05
 # The mesh lies outside the swept solid (outer by construction) and at most this far out: a voxel is
 # marked when its centre is within √3h/2 of a geom, so the cover reaches √3h past the solid; the outer
-# field's level is √3·(h/2) past the cover, and its surface crosses a half-voxel cube: 3·(√3h/2) + h/2.
+# field's level is √3·(h/2) past the cover, and its surface crosses a half-voxel cube: 3·(√3h/2) + h/2
+# (the geoms' own distance, where it is tighter than the cover's, only brings it closer). Measured: +68 %
+# (revolute) and +83 % (slide) over the exact solid, against the SLACK-grown solid's +181 % and +235 %.
 SLACK = 1.5 * math.sqrt(3.0) * H + H / 2
 
 
@@ -29,10 +31,12 @@ def _sweep(pos: np.ndarray, axis: np.ndarray, half: float) -> trimesh.Trimesh:
     n = 64
     origin = np.full(3, -n / 2 * H)
     counts = np.zeros((n, n, n), dtype=np.uint32)
+    near = np.full((n, n, n), CAP_VOXELS * H, dtype=np.float32)
     kind, radius, hl = np.array([0]), np.array([R]), np.array([half])
     delta = math.sqrt(3) * H / 2
-    mark_geoms(counts, origin, H, pos[:, None, :].copy(), axis[:, None, :].copy(), kind, radius, hl, delta)
-    mesh = bound_surface(counts, origin, H, "outer")
+    p, a = pos[:, None, :].copy(), axis[:, None, :].copy()
+    mark_geoms(counts, near, origin, H, p, a, kind, radius, hl, delta, CAP_VOXELS * H)
+    mesh = bound_surface(counts, origin, H, "outer", near=near)
     assert mesh.is_watertight
     return mesh
 

@@ -10,7 +10,12 @@ marked voxel (it is within ``√3·h/2`` of its voxel's centre). The configurati
 :data:`FIRST` until the marked volume's estimated remaining growth (:mod:`mjws.workspace.convergence`) is
 below ``tol`` or ``max_configs`` are drawn; the cover is then meshed as an outer bound
 (:func:`mjws.workspace.bounds.bound_surface`) grown by the margin ``m = ΔV / A`` of the volume still
-missing spread over the surface, as for the tool point (:mod:`mjws.workspace.bounds`).
+missing spread over the surface, as for the tool point (:mod:`mjws.workspace.bounds`). The kernel also keeps
+each voxel centre's exact distance to the nearest geom out to :data:`CAP_VOXELS` voxels; the outer field
+takes at each half-voxel node the larger of two lower bounds of the distance to the geoms — the distance
+to the cover, and the nearest centres' distance less theirs to the node (1-Lipschitz) — so the guarantee
+is the same and the surface about 20 % of the slack closer (a 5 cm capsule's sweep at 2 cm: +68 % instead
+of +85 % over the exact solid).
 """
 
 from __future__ import annotations
@@ -34,18 +39,22 @@ if TYPE_CHECKING:
     from mjws.kinematics.robot import Robot
     from mjws.workspace.envelope import Envelope
 
-__all__ = ["FIRST", "arm_envelope", "collision_geoms", "mark_geoms"]
+__all__ = ["CAP_VOXELS", "FIRST", "arm_envelope", "collision_geoms", "mark_geoms"]
 
 #: Configurations of the first round; each round doubles them.
 FIRST = 1 << 12
+#: The geoms' exact distance is kept out to this many voxels from them (the outer field's tighter lower bound).
+CAP_VOXELS = 1.5
 _CAPSULE, _CYLINDER = 0, 1
 _CHUNK = 1 << 12
 
 
 @numba.njit(cache=True, nogil=True, boundscheck=False)
-def mark_geoms(counts, origin, h, pos, axis, kind, radius, half, delta):  # pragma: no cover
+def mark_geoms(counts, near, origin, h, pos, axis, kind, radius, half, delta, cap):  # pragma: no cover
     """Adds 1 to ``counts`` (``(nx, ny, nz)`` uint32, voxel ``(0, 0, 0)``'s corner at ``origin`` [m], edge ``h``)
-    in each voxel whose centre is within ``delta`` of a geom (once per geom and configuration).
+    in each voxel whose centre is within ``delta`` of a geom (once per geom and configuration), and keeps in
+    ``near`` (float32, the same shape, ``cap`` where nothing came closer) the least distance of the centre from
+    a geom, for the centres within ``cap`` (``≥ delta``) of one.
 
     ``pos``, ``axis``: ``(N, G, 3)`` centres and unit z axes; ``kind`` ``(G,)`` (0 capsule, 1 cylinder),
     ``radius``, ``half`` ``(G,)``: radius and half-length [m]."""
@@ -57,7 +66,7 @@ def mark_geoms(counts, origin, h, pos, axis, kind, radius, half, delta):  # prag
             lo = np.empty(3, np.int64)
             hi = np.empty(3, np.int64)
             for a in range(3):
-                ext = abs(axis[n, g, a]) * hl + r + delta
+                ext = abs(axis[n, g, a]) * hl + r + cap
                 lo[a] = max(math.floor((pos[n, g, a] - ext - origin[a]) / h), 0)
                 hi[a] = min(math.floor((pos[n, g, a] + ext - origin[a]) / h), dims[a] - 1)
             for i in range(lo[0], hi[0] + 1):
@@ -70,11 +79,13 @@ def mark_geoms(counts, origin, h, pos, axis, kind, radius, half, delta):  # prag
                         rho2 = max(dx * dx + dy * dy + dz * dz - t * t, 0.0)
                         if kind[g] == 0:
                             tc = min(max(t, -hl), hl)
-                            dist = math.sqrt(rho2 + (t - tc) * (t - tc)) - r
+                            dist = max(math.sqrt(rho2 + (t - tc) * (t - tc)) - r, 0.0)
                         else:
                             er = max(math.sqrt(rho2) - r, 0.0)
                             ea = max(abs(t) - hl, 0.0)
                             dist = math.sqrt(er * er + ea * ea)
+                        if dist < near[i, j, k]:
+                            near[i, j, k] = dist
                         if dist <= delta:
                             counts[i, j, k] += np.uint32(1)
 
@@ -82,19 +93,21 @@ def mark_geoms(counts, origin, h, pos, axis, kind, radius, half, delta):  # prag
 def _mark_split(
     pool: ThreadPoolExecutor,
     grids: list[np.ndarray],
+    nears: list[np.ndarray],
     origin: ArrayF,
     h: float,
     pos: ArrayF,
     axis: ArrayF,
     geoms: tuple[np.ndarray, ArrayF, ArrayF],
     delta: float,
+    cap: float,
 ) -> None:
     """:func:`mark_geoms` over ``len(grids)`` contiguous parts of the configurations, one grid per thread."""
     cuts = np.linspace(0, len(pos), len(grids) + 1).astype(np.int64)
 
     def part(t: int) -> None:
         a, b = int(cuts[t]), int(cuts[t + 1])
-        mark_geoms(grids[t], origin, h, pos[a:b], axis[a:b], *geoms, delta)
+        mark_geoms(grids[t], nears[t], origin, h, pos[a:b], axis[a:b], *geoms, delta, cap)
 
     list(pool.map(part, range(len(grids))))
 
@@ -156,10 +169,11 @@ def arm_envelope(
     extent = robot.reach_bound() + float(np.linalg.norm(robot.base[:3, 3])) + float(np.max(np.hypot(radius, half)))
     nvox = 2 * (math.ceil(extent / h) + 2)
     threads = num_threads()
-    check_memory(4 * threads * nvox**3, f"the arm's voxel grids ({threads} × {nvox}^3 × 4 B)", "use a larger voxel")
+    check_memory(8 * threads * nvox**3, f"the arm's voxel grids ({threads} × {nvox}^3 × 8 B)", "use a larger voxel")
     origin = robot.base[:3, 3] - (nvox // 2) * h
     # One grid per thread, summed at the end: the counts do not depend on the thread count.
     grids = [np.zeros((nvox,) * 3, dtype=np.uint32) for _ in range(threads)]
+    nears = [np.full((nvox,) * 3, CAP_VOXELS * h, dtype=np.float32) for _ in range(threads)]
     batch = mujoco.batch.Batch(model, nsim=_CHUNK)
     qpos, xpos, xmat = batch.bind("qpos"), batch.bind("geom_xpos"), batch.bind("geom_xmat")
     delta = math.sqrt(3.0) * h / 2.0
@@ -175,7 +189,7 @@ def arm_envelope(
             pos = np.ascontiguousarray(np.asarray(xpos[:n]).reshape(n, -1, 3)[:, gids])
             zaxis = np.asarray(xmat[:n]).reshape(n, -1, 3, 3)[:, gids][..., 2]  # a geom's axis: its frame's z
             axis = np.ascontiguousarray(zaxis)
-            _mark_split(pool, grids, origin, h, pos, axis, (kind, radius, half), delta)
+            _mark_split(pool, grids, nears, origin, h, pos, axis, (kind, radius, half), delta, CAP_VOXELS * h)
         drawn = target
         occupied = np.logical_or.reduce([g > 0 for g in grids])
         history.append((drawn, float(np.count_nonzero(occupied)) * h**3))
@@ -185,12 +199,15 @@ def arm_envelope(
         target = min(2 * drawn, max_configs)
     pool.shutdown()
     counts: ArrayU32 = np.sum(grids, axis=0, dtype=np.uint32)
+    near = np.minimum.reduce(nears)
+    del grids, nears
     rho = est if est is not None else (history[-1][1] - history[-2][1]) / history[-1][1] if len(history) > 1 else 0.0
     missing = max(max(rho, 0.0) * history[-1][1], chao1_missing(counts, h))
-    first = bound_surface(counts, origin, h, "outer")
-    margin = missing / float(first.area) if first.area > 0 else 0.0
-    mesh, shells = clean_shells(bound_surface(counts, origin, h, "outer", margin) if margin > 0 else first,
-                                min_component)  # fmt: skip
+    # The margin spreads the missing volume over the cover's outer surface (smooth: its area is not inflated by
+    # the lattice-scale bumps of the tighter field); the mesh is the tighter field's.
+    area = float(bound_surface(counts, origin, h, "outer").area)
+    margin = missing / area if area > 0 else 0.0
+    mesh, shells = clean_shells(bound_surface(counts, origin, h, "outer", margin, near=near), min_component)
     if not mesh.is_watertight:  # pragma: no cover
         raise ArgumentError(f"{robot.name}: the arm's swept volume did not close")
     what = (f"contains every collision geom at {drawn:,} configurations grown by {margin:.4g} m (the unsampled "

@@ -61,6 +61,16 @@ def outer_margin(ws: Workspace, area_m2: float) -> float:
     return missing_volume(ws) / area_m2 if area_m2 > 0 else 0.0
 
 
+def _crop(a: np.ndarray, first: tuple[int, int, int], node_shape: tuple[int, ...]) -> np.ndarray:
+    """The voxels ``first …`` of ``a`` matching ``node_shape`` half-voxel nodes, 0 (no bound) outside ``a``."""
+    n = [(k - 1) // 2 for k in node_shape]
+    out = np.zeros(n, dtype=np.float32)
+    src = tuple(slice(max(f, 0), min(f + k, m)) for f, k, m in zip(first, n, a.shape, strict=True))
+    dst = tuple(slice(sl.start - f, sl.stop - f) for sl, f in zip(src, first, strict=True))
+    out[dst] = a[src]
+    return out
+
+
 def cover_nodes(occ: np.ndarray, pad: int) -> tuple[np.ndarray, np.ndarray, tuple[int, int, int]]:
     """The half-voxel nodes of the cover's bounding box grown by ``pad`` voxels: which lie in the closed
     cover, which in the closed complement, and the first voxel of the box (per axis)."""
@@ -86,10 +96,46 @@ def cover_nodes(occ: np.ndarray, pad: int) -> tuple[np.ndarray, np.ndarray, tupl
     return inside, outside, (lo[0] - pad, lo[1] - pad, lo[2] - pad)
 
 
+def _node_lower_bound(near: np.ndarray, voxel: float) -> np.ndarray:
+    """A lower bound of the distance to a set at every half-voxel node, from lower bounds ``near`` of it at the
+    voxel centres: the distance is 1-Lipschitz, so at a node it is at least the largest of its adjacent centres'
+    values less their common distance to it (0, h/2, √2·h/2 or √3·h/2)."""
+    out = near.astype(np.float32)
+    evens = np.zeros([2 * n + 1 for n in near.shape], dtype=np.int8)
+    for a in range(3):
+        n = out.shape[a]
+        shape = list(out.shape)
+        shape[a] = 2 * n + 1
+        up = np.empty(shape, dtype=np.float32)
+        sl = [slice(None)] * 3
+        sl[a] = slice(1, None, 2)
+        up[tuple(sl)] = out
+        lo = np.take(out, [0], axis=a)
+        pair = np.maximum(
+            np.concatenate([lo, out], axis=a), np.concatenate([out, np.take(out, [n - 1], axis=a)], axis=a)
+        )
+        sl[a] = slice(0, None, 2)
+        up[tuple(sl)] = pair
+        out = up
+        along = [1, 1, 1]
+        along[a] = 2 * n + 1
+        evens += (np.arange(2 * n + 1) % 2 == 0).astype(np.int8).reshape(along)
+    return out - (voxel / 2.0) * np.sqrt(evens.astype(np.float32))
+
+
 def bound_surface(
-    ws_grid: np.ndarray, origin: ArrayF, voxel: float, bound: Literal["outer", "inner"], margin: float = 0.0
+    ws_grid: np.ndarray,
+    origin: ArrayF,
+    voxel: float,
+    bound: Literal["outer", "inner"],
+    margin: float = 0.0,
+    *,
+    near: np.ndarray | None = None,
 ) -> trimesh.Trimesh:
-    """The outer (grown by ``margin`` [m]) or inner bound of the cover of ``ws_grid > 0`` (module doc)."""
+    """The outer (grown by ``margin`` [m]) or inner bound of the cover of ``ws_grid > 0`` (module doc).
+
+    ``near``: for the outer bound, lower bounds [m] of the distance of each voxel centre to the set the cover
+    covers (the arm's geoms, :mod:`mjws.workspace.arm`); the field then uses the larger of the two lower bounds."""
     import trimesh
     from scipy import ndimage
     from skimage import measure
@@ -101,8 +147,12 @@ def bound_surface(
     diag = math.sqrt(3.0) * s
     if bound == "outer":
         t = margin + diag * (1.0 + 1e-9)
-        inside, _, first = cover_nodes(occ, math.ceil(t / voxel) + 2)
-        field = t - ndimage.distance_transform_edt(~inside) * s
+        pad = math.ceil(t / voxel) + 2
+        inside, _, first = cover_nodes(occ, pad)
+        dist = ndimage.distance_transform_edt(~inside) * s
+        if near is not None:
+            dist = np.maximum(dist, _node_lower_bound(_crop(near, first, inside.shape), voxel))
+        field = t - dist
     else:
         t = INNER_DEPTH_VOXELS * voxel + diag * (1.0 + 1e-9)
         _, outside, first = cover_nodes(occ, 2)
