@@ -16,7 +16,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from mjws.comparison.profiles import plot_hist, plot_index, plot_tasks
-from mjws.comparison.styles import origin_label, save, shoulder_home, style, upright
+from mjws.comparison.styles import origin_label, save, shoulder_home, style
 from mjws.pictures.datasheet import side_coordinates, side_section, top_outline
 
 if TYPE_CHECKING:
@@ -42,11 +42,11 @@ def plot_side(arms: list[ArmResult], align: str = "mount") -> Figure:
     ax = fig.subplots()
     for i, arm in enumerate(arms):
         s, robot = style(i), arm.robot
-        mount, shoulder = upright(robot, side_coordinates(robot, np.vstack([np.zeros(3), shoulder_home(robot)])))
+        mount, shoulder = side_coordinates(robot, np.vstack([np.zeros(3), shoulder_home(robot)]))
         zero, other, what = (mount, shoulder, "shoulder") if align == "mount" else (shoulder, mount, "mount")
         lines = side_section(robot, arm.envelope) if arm.envelope is not None else []
         for line in lines:
-            hv = (upright(robot, line) - zero) * 1000
+            hv = (line - zero) * 1000
             ax.plot(hv[:, 0], hv[:, 1], **s.line())
         ax.plot(*((other - zero) * 1000), marker=s.marker, color=s.color, ms=7, ls="none")
         ax.plot([], [], **s.line(), marker=s.marker, ms=7,

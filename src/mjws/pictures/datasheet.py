@@ -7,7 +7,10 @@ the mesh's level); the arm at home is drawn in both. Dimensions, each taken from
 metrics (:func:`dimensions`, compared with them in ``tests/test_datasheet.py``): the maximum reach from
 the shoulder, the reach above and below the shoulder (the envelope's extremes along the axis), the
 largest distance from joint 1's axis, the inner dead zone (the cylinder about joint 1's axis that no
-sample entered) and joint 1's range sector. Each view is written as PNG, SVG and PDF.
+sample entered) and joint 1's range sector. With the whole arm's swept volume (:mod:`mjws.workspace.arm`)
+both views also outline the restricted space (dashed: the space the arm and tool can occupy, an outer
+bound) with its largest distance from the shoulder and from joint 1's axis (:func:`arm_dimensions`). Each
+view is written as PNG, SVG and PDF.
 """
 
 from __future__ import annotations
@@ -32,17 +35,23 @@ if TYPE_CHECKING:
     from mjws.workspace.envelope import Envelope
     from mjws.workspace.result import Workspace
 
-__all__ = ["dimensions", "draw_datasheet", "side_coordinates", "side_section", "top_outline"]
+__all__ = ["arm_dimensions", "dimensions", "draw_datasheet", "side_coordinates", "side_section", "top_outline"]
 
-_INK, _FILL, _DIM = "#1f2d3d", "#cfe0f3", "#b03a2e"
+_INK, _FILL, _DIM, _ARM = "#1f2d3d", "#cfe0f3", "#b03a2e", "#6a3d9a"
 _BOX = {"facecolor": "white", "edgecolor": "none", "pad": 1.0}  # a dimension's label, legible over the lines
 
 
+def _up(robot: Robot) -> float:
+    """-1 where joint 1's axis points down the mounting z, else +1: the drawings' height runs up."""
+    return -1.0 if references(robot).axis_dir[2] < 0 else 1.0
+
+
 def _plane(robot: Robot) -> tuple[ArrayF, ArrayF, ArrayF, ArrayF]:
-    """Joint 1's axis point ``c`` and direction ``a``; ``e1``: the horizontal direction of the arm at home
+    """Joint 1's axis point ``c`` and its direction ``a`` turned to point up the mounting z (the Gen3's axis
+    points down: its drawings would hang upside down); ``e1``: the horizontal direction of the arm at home
     (mounting x when the tool is on the axis); ``e2 = a × e1``."""
     ref = references(robot)
-    c, a = ref.axis_point, ref.axis_dir
+    c, a = ref.axis_point, ref.axis_dir * _up(robot)
     d = robot.fk_reference(robot.home)[:3, 3] - c
     h = d - (d @ a) * a
     if np.linalg.norm(h) < 1e-6:
@@ -73,6 +82,19 @@ def dimensions(robot: Robot, ws: Workspace) -> dict[str, float]:
     }
 
 
+def arm_dimensions(robot: Robot, arm: Envelope) -> dict[str, float]:
+    """The restricted space's largest distance [mm] of any point of the arm's swept volume from the shoulder
+    and from joint 1's axis (the vertices of its outer-bound mesh)."""
+    c, a, _, _ = _plane(robot)
+    shoulder = references(robot).shoulder(robot, robot.home)[0]
+    v = arm.vertices
+    radial = np.linalg.norm((v - c) - np.outer((v - c) @ a, a), axis=1)
+    return {
+        "arm_reach_mm": 1000.0 * float(np.linalg.norm(v - shoulder, axis=1).max()),
+        "arm_horizontal_reach_mm": 1000.0 * float(radial.max()),
+    }
+
+
 def side_section(robot: Robot, env: Envelope) -> list[ArrayF]:
     """The envelope's section by the vertical plane through joint 1's axis and the arm at home: closed
     polylines ``(K, 2)`` [m], horizontal along the arm's direction at home measured from joint 1's axis,
@@ -95,7 +117,7 @@ def top_outline(ws: Workspace, env: Envelope) -> list[ArrayF]:
     smoothed occupancy projected along the mounting z, contoured at the mesh's level); the top view's outline."""
     from skimage import measure
 
-    from mjws.workspace.envelope import smoothed_occupancy
+    from mjws.workspace.surface import smoothed_occupancy
 
     field, corner = smoothed_occupancy(ws, env.sigma)
     shadow = field.max(axis=2)  # the axis is the mounting z for the drawings (see dimensions)
@@ -119,7 +141,7 @@ def _dim(ax: Axes, p0: ArrayF, p1: ArrayF, label: str) -> None:
     ax.text(mid[0], mid[1], label, color=_DIM, fontsize=9, ha="center", va="center", bbox=_BOX)
 
 
-def _side(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float]) -> Figure:
+def _side(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float], arm: Envelope | None = None) -> Figure:
     c, a, e1, _ = _plane(robot)
     fig = Figure(figsize=(8.5, 8.0), layout="constrained")
     ax = fig.subplots()
@@ -127,8 +149,12 @@ def _side(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float]) ->
         h, v = line[:, 0] * 1000, line[:, 1] * 1000
         ax.fill(h, v, color=_FILL, alpha=0.6, lw=0)
         ax.plot(h, v, color=_INK, lw=1.3)
-    arm = skeleton(robot)
-    ax.plot((arm - c) @ e1 * 1000, arm @ a * 1000, "-o", color="black", lw=2.5, ms=3.5, label="arm at home")
+    if arm is not None:
+        label = f"restricted space (whole arm; R {dims['arm_reach_mm']:.0f} from the shoulder)"
+        for k, line in enumerate(side_section(robot, arm)):
+            ax.plot(line[:, 0] * 1000, line[:, 1] * 1000, "--", color=_ARM, lw=1.1, label=label if k == 0 else None)
+    bones = skeleton(robot)
+    ax.plot((bones - c) @ e1 * 1000, bones @ a * 1000, "-o", color="black", lw=2.5, ms=3.5, label="arm at home")
     s = references(robot).shoulder(robot, robot.home)[0]
     sh, sv = float((s - c) @ e1) * 1000, float(s @ a) * 1000
     ax.plot([sh], [sv], "s", color=_DIM, ms=6, label="shoulder")
@@ -156,7 +182,26 @@ def _finish(ax: Axes, xlabel: str, ylabel: str, title: str) -> None:
     ax.grid(True, lw=0.3, alpha=0.5)
 
 
-def _top(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float]) -> Figure:
+def _arm_outline(ax: Axes, arm: Envelope, reach_mm: float) -> None:
+    """The restricted space seen from above: the arm mesh's vertices rasterised at half its voxel (the vertices
+    of its marching-cubes surface lie under half a voxel apart), gaps closed, holes filled, contoured."""
+    from scipy import ndimage
+    from skimage import measure
+
+    h = arm.voxel_m / 2
+    xy = arm.vertices[:, :2]
+    lo = xy.min(axis=0) - 2 * h
+    idx = np.floor((xy - lo) / h).astype(np.int64)
+    img = np.zeros(tuple(idx.max(axis=0) + 3), dtype=bool)
+    img[idx[:, 0], idx[:, 1]] = True
+    img = ndimage.binary_fill_holes(ndimage.binary_closing(img, iterations=2))
+    label = f"restricted space (whole arm; R {reach_mm:.0f} from joint 1's axis)"
+    for k, line in enumerate(measure.find_contours(img.astype(float), 0.5)):
+        x, y = (lo[0] + (line[:, 0] + 0.5) * h) * 1000, (lo[1] + (line[:, 1] + 0.5) * h) * 1000
+        ax.plot(x, y, "--", color=_ARM, lw=1.1, label=label if k == 0 else None)
+
+
+def _top(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float], arm: Envelope | None = None) -> Figure:
     c, _, e1, _ = _plane(robot)
     fig = Figure(figsize=(8.5, 8.0), layout="constrained")
     ax = fig.subplots()
@@ -164,8 +209,10 @@ def _top(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float]) -> 
         x, y = line[:, 0] * 1000, line[:, 1] * 1000
         ax.fill(x, y, color=_FILL, alpha=0.6, lw=0)
         ax.plot(x, y, color=_INK, lw=1.3)
-    arm = skeleton(robot)
-    ax.plot(arm[:, 0] * 1000, arm[:, 1] * 1000, "-o", color="black", lw=2.5, ms=3.5, label="arm at home")
+    if arm is not None:
+        _arm_outline(ax, arm, dims["arm_horizontal_reach_mm"])
+    bones = skeleton(robot)
+    ax.plot(bones[:, 0] * 1000, bones[:, 1] * 1000, "-o", color="black", lw=2.5, ms=3.5, label="arm at home")
     cx, cy = c[0] * 1000, c[1] * 1000
     rh, rd = dims["horizontal_reach_mm"], dims["dead_zone_radius_mm"]
     ax.add_patch(Circle((cx, cy), rh, fill=False, ls="--", lw=0.8, color=_DIM))
@@ -185,7 +232,8 @@ def _top(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float]) -> 
     elif width < 359.999:
         j1 = robot.joints[row]
         q0 = robot.home[robot.free.index(row)]
-        ends = [home_az + j1.direction * (lim - q0) for lim in j1.limits]
+        # seen from above, a joint about an axis pointing down turns the other way
+        ends = [home_az + _up(robot) * j1.direction * (lim - q0) for lim in j1.limits]
         for az in ends:
             ax.plot([cx, cx + 1.1 * rh * math.cos(az)], [cy, cy + 1.1 * rh * math.sin(az)], color=_DIM, lw=1.0)
         start, stop = sorted(math.degrees(e) for e in ends)
@@ -200,14 +248,18 @@ def _top(robot: Robot, ws: Workspace, env: Envelope, dims: dict[str, float]) -> 
     return fig
 
 
-def draw_datasheet(robot: Robot, ws: Workspace, out_dir: str | Path, env: Envelope | None = None) -> list[Path]:
-    """Writes ``envelope_side`` and ``envelope_top`` as ``.png``, ``.svg`` and ``.pdf`` into ``out_dir``."""
+def draw_datasheet(
+    robot: Robot, ws: Workspace, out_dir: str | Path, env: Envelope | None = None, arm: Envelope | None = None
+) -> list[Path]:
+    """Writes ``envelope_side`` and ``envelope_top`` as ``.png``, ``.svg`` and ``.pdf`` into ``out_dir`` (with the
+    restricted space of the whole arm's swept volume ``arm`` outlined, if given)."""
     import io
 
     env = env if env is not None else ws.envelope()
-    dims = dimensions(robot, ws)
+    dims = dimensions(robot, ws) | (arm_dimensions(robot, arm) if arm is not None else {})
     written = []
-    for name, fig in (("envelope_side", _side(robot, ws, env, dims)), ("envelope_top", _top(robot, ws, env, dims))):
+    views = (("envelope_side", _side(robot, ws, env, dims, arm)), ("envelope_top", _top(robot, ws, env, dims, arm)))
+    for name, fig in views:
         for fmt in ("png", "svg", "pdf"):
             buf = io.BytesIO()
             fig.savefig(buf, format=fmt, dpi=150)
