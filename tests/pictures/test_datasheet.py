@@ -69,3 +69,19 @@ def test_the_restricted_space_is_outlined_with_the_arms_reach(tmp_path) -> None:
     assert f"restricted space (whole arm; R {d['arm_reach_mm']:.0f} from the shoulder)" in legends
     assert f"restricted space (whole arm; R {d['arm_horizontal_reach_mm']:.0f} from joint 1's axis)" in legends
     assert len(draw_datasheet(robot, ws, tmp_path, env, arm)) == 6
+
+
+def test_a_downward_joint_1_axis_is_drawn_upright() -> None:
+    """The Gen3's DH frame 0 is turned over (joint 1's axis points down the mounting z). The drawing's height
+    still runs up: the arm pointing straight up puts the envelope's top one shoulder reach above the shoulder,
+    so "above the shoulder" is the reach (it read the 'below' figure, 746 mm, before) and the shoulder is drawn
+    285 mm up (the spec's 156.4 + 128.4 mm). 2 % covers the sampled extreme at 2^18 samples."""
+    from mjws.pictures.datasheet import side_coordinates
+    from mjws.workspace import sample_workspace
+
+    robot = mjws.load_robot("gen3")
+    d = dimensions(robot, sample_workspace(robot, samples=2**18, voxel=0.04, seed=0))
+    assert d["above_shoulder_mm"] == pytest.approx(d["shoulder_reach_mm"], rel=0.02)
+    assert d["below_shoulder_mm"] < 0.9 * d["above_shoulder_mm"]
+    shoulder = mjws.kinematics.references.references(robot).shoulder(robot, robot.home)[0]
+    assert side_coordinates(robot, shoulder[None])[0, 1] == pytest.approx(0.2848, abs=1e-12)
