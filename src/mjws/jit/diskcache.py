@@ -126,8 +126,11 @@ def private_subdir(folder: Path, name: str) -> str | None:
     try:
         st = os.lstat(path)
     except FileNotFoundError:
-        os.mkdir(path, 0o700)
-        return None
+        try:
+            os.mkdir(path, 0o700)
+            return None
+        except FileExistsError:  # another process (a second test worker) made it meanwhile: checked as theirs
+            st = os.lstat(path)
     why: str | None = "was not a folder"
     if stat.S_ISDIR(st.st_mode) and not stat.S_ISLNK(st.st_mode):
         why = _owner_problem(st, "it") or _mode_problem(st, "it", sticky_ok=False)
@@ -159,6 +162,8 @@ def _entry_problem(path: Path) -> str | None:
     """Why numba must not load ``path`` (another user's file, not a file, damaged), or ``None``."""
     try:
         fd = os.open(path, os.O_RDONLY | _NOFOLLOW | getattr(os, "O_NONBLOCK", 0))
+    except FileNotFoundError:  # gone since the folder was listed (another process's temporary file renamed)
+        return None
     except OSError as exc:
         return f"cannot be opened ({exc.strerror})"
     with os.fdopen(fd, "rb") as fh:
@@ -181,6 +186,8 @@ def check_numba_files(folder: Path, name: str) -> str | None:
     except FileNotFoundError:
         return None
     for entry in entries:
+        if ".tmp." in entry:  # numba's file being written by another process (renamed into place when whole)
+            continue
         why = _entry_problem(folder / entry)
         if why is not None:
             for other in entries:

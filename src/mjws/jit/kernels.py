@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from mjws._types import ArrayF
+from mjws.jit.ahead import compile_ahead
 from mjws.jit.codegen import SINCOS_CONSTANTS, ChainCode, chain_code
 from mjws.jit.runtime import BLOCK, robot_kernel, run_chunks
 
@@ -29,6 +30,7 @@ if TYPE_CHECKING:
 __all__ = [
     "KERNEL_VERSION",
     "crosscheck_source",
+    "fk_ahead",
     "fk_compiled",
     "fk_source",
     "header",
@@ -215,3 +217,9 @@ def fk_compiled(robot: Robot, q: ArrayF, frame: int | None, out: ArrayF | None =
         qf, of = qc.reshape(-1), out.reshape(-1)
         run_chunks(lambda a, b: kernel(qf, of, a, b), qc.shape[0])
     return out
+
+
+def fk_ahead(robot: Robot, frame: int | None) -> None:
+    """Starts compiling the ``fk`` kernel of :func:`fk_compiled` in a child process (:mod:`mjws.jit.ahead`)."""
+    if frame != 0:
+        compile_ahead(fk_source(robot, frame), "fk", (np.empty(0), np.empty(0), 0, 0))

@@ -11,6 +11,8 @@ and what is never opened, in :mod:`mjws.jit.diskcache`).
 Threads: ``$MJWS_NUM_THREADS``, else ``$NUMBA_NUM_THREADS``, else the CPUs this process may use.
 Vector width: ``MJWS_VECTOR_BITS=512`` lets LLVM use 512-bit vectors on a CPU with AVX-512 (numba's
 own default prefers 256 bits there); see :func:`configure_vectors`.
+Compiling ahead (:mod:`mjws.jit.ahead`): a child process compiles a kernel that the run needs later;
+:func:`kernel_module` waits for it and loads what it wrote to the disk cache.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ import importlib.util
 import itertools
 import os
 import shutil
+import subprocess
 import sys
 import tempfile
 import threading
@@ -40,7 +43,15 @@ from mjws.jit import diskcache
 if TYPE_CHECKING:
     from mjws.kinematics.robot import Robot
 
-__all__ = ["BLOCK", "cache_dir", "configure_vectors", "kernel_module", "num_threads", "robot_kernel", "run_chunks"]
+__all__ = [
+    "BLOCK",
+    "cache_dir",
+    "configure_vectors",
+    "kernel_module",
+    "num_threads",
+    "robot_kernel",
+    "run_chunks",
+]
 
 _NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
 BLOCK = 256  # poses per block of the structure-of-arrays loops; chunk starts are multiples of it
@@ -191,6 +202,14 @@ def _write_source(folder: Path, path: Path, source: str) -> None:
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
+        if st is None:  # a new file: the first of several processes writing it wins, the file is never
+            try:  # replaced under another's feet (numba's entry records the file's mtime)
+                os.link(tmp, path)
+                return
+            except FileExistsError:
+                return _write_source(folder, path, source)  # written meanwhile: checked like any other
+            except OSError:  # no hard links here
+                pass
         os.replace(tmp, path)
     finally:
         with contextlib.suppress(FileNotFoundError):
@@ -213,8 +232,8 @@ def kernel_module(source: str) -> ModuleType:
     cache entry (the module file, numba's index or data) is removed and rebuilt, with one
     :class:`~mjws.errors.MjwsWarning`.
     """
-    digest = hashlib.sha256(source.encode()).hexdigest()[:20]
-    name = f"mjws_kernel_{digest}"
+    name = _module_name(source)
+    _wait_ahead(name)  # a child compiling it ahead: its cache entry is what we load
     with _lock:
         mod = _loaded.get(name)
         if mod is not None:
@@ -235,6 +254,29 @@ def kernel_module(source: str) -> ModuleType:
             _warn(message)  # before numba's first call, which loads its index and data
         _loaded[name] = mod
         return mod
+
+
+def _module_name(source: str) -> str:
+    return f"mjws_kernel_{hashlib.sha256(source.encode()).hexdigest()[:20]}"
+
+
+_ahead: dict[str, subprocess.Popen[bytes]] = {}  # module name → the child compiling it (mjws.jit.ahead)
+
+
+def _wait_ahead(name: str) -> None:
+    with _lock:
+        child = _ahead.pop(name, None)
+    if child is not None:
+        child.wait()
+
+
+@atexit.register
+def _stop_ahead() -> None:
+    """Children still compiling when this process ends are stopped (numba writes its files atomically)."""
+    for child in list(_ahead.values()):
+        with contextlib.suppress(OSError):
+            child.kill()
+            child.wait()
 
 
 _by_robot: weakref.WeakKeyDictionary[Robot, dict[tuple[str, int | None], Callable[..., None]]] = (

@@ -16,6 +16,7 @@ import numpy.typing as npt
 from mjws._types import ArrayF, ArrayI, ArrayU32
 from mjws.core.limits import check_memory, memory_budget
 from mjws.jit import streams
+from mjws.jit.ahead import compile_ahead
 from mjws.jit.runtime import num_threads, robot_kernel, run_chunks
 from mjws.workspace.continuum import angle_of_pseudo, plan
 from mjws.workspace.grid import grid_geometry
@@ -81,6 +82,7 @@ class Sampler:
         self.captures: list[tuple[ArrayI, ArrayF]] = []
         self.marks: list[ArrayU32] = []
         self.call_id = 0
+        self.ahead: list[str] = []  # methods whose kernels the first local draw has compiled ahead (jit.ahead)
 
     def memory(self, capture: bool) -> tuple[int, str]:
         """Bytes held at once, and their breakdown: per thread a grid (and with ``capture`` its marks) and
@@ -156,13 +158,20 @@ class Sampler:
         origin, inv = self.geometry.origin, 1.0 / self.voxel
         sp = self.sweep
 
-        def work(t: int) -> None:
+        def args(t: int) -> tuple[Any, ...]:
             a, b = spans[t]
-            if b > a:
-                kernel(key, self.shifts, seed_arr, nseeds, self.sig, a, b, self.lo, self.span, origin, inv,
-                       nx, ny, nz, self.grids[t], sparse, self.center, stats[t], cap_v[t], cap_q[t], capmax,
-                       marks[t], np.uint32(self.call_id), sp.axis, sp.c2, sp.n1, sp.n2, sp.o1, sp.o2,
-                       float(sp.direction), *(self.cells[t][k] for k in _ARRAYS))  # fmt: skip
+            return (key, self.shifts, seed_arr, nseeds, self.sig, a, b, self.lo, self.span, origin, inv,
+                    nx, ny, nz, self.grids[t], sparse, self.center, stats[t], cap_v[t], cap_q[t], capmax,
+                    marks[t], np.uint32(self.call_id), sp.axis, sp.c2, sp.n1, sp.n2, sp.o1, sp.o2,
+                    float(sp.direction), *(self.cells[t][k] for k in _ARRAYS))  # fmt: skip
+
+        def work(t: int) -> None:
+            if spans[t][1] > spans[t][0]:
+                kernel(*args(t))
+
+        for later in self.ahead:  # every method's kernel takes the same arguments
+            compile_ahead(workspace_source(self.robot, self.frame, later, sp.joint, sp.mode, sp.ncut), "ws", args(0))
+        self.ahead = []
 
         def work_range(a: int, b: int) -> None:
             for t in range(a, b):

@@ -21,6 +21,7 @@ from mjws._types import ArrayF
 from mjws.core.limits import MAX_SAMPLES, check_count, check_int, check_positive, check_seed
 from mjws.errors import ArgumentError
 from mjws.formats.load import as_robot
+from mjws.jit.kernels import fk_ahead
 from mjws.jit.streams import Method, draw_configurations
 from mjws.kinematics.references import references
 from mjws.kinematics.robot import Robot
@@ -97,6 +98,10 @@ def sample_workspace(
     target = samples
     npts = min(points, samples) if samples is not None else points
     sampler = Sampler(robot, frame, seed, voxel, client)
+    if client is None and method == "refine":  # a new arm's refinement kernel compiles while the pilot runs
+        sampler.ahead = ["perturb"]
+    if client is None and npts > 0:
+        fk_ahead(robot, frame)  # and the plotted points' fk
     history: list[tuple[int, float]] = []
     converged = False
     est: float | None = None

@@ -1,0 +1,110 @@
+"""Issue 24: processes sharing the kernel cache (two test workers, a child compiling ahead) never tear or
+throw away each other's files, and a kernel compiled ahead in a child is loaded, not compiled again."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mjws.jit import ahead, diskcache
+from mjws.jit import runtime as jit
+
+# A tiny kernel (compiles in well under a second), distinct per test so that no process has it loaded.
+_SOURCE = textwrap.dedent("""\
+    import numba
+    TAG = {tag!r}
+    @numba.njit(nogil=True, cache=True)
+    def k(x, out, start, stop):
+        for i in range(start, stop):
+            out[i] = x[i] * 3.0 + 1.0
+    """)
+
+
+def _load_and_run(cache: Path, tag: str) -> subprocess.Popen[str]:
+    code = textwrap.dedent(f"""\
+        import warnings, numpy as np
+        warnings.simplefilter("error")  # any cache warning (a file thrown away, a folder replaced) fails
+        from mjws.jit import runtime
+        fn = runtime.kernel_module({_SOURCE.format(tag=tag)!r}).k
+        x = np.arange(5.0); out = np.zeros(5)
+        fn(x, out, 0, 5)
+        print(out.tolist())
+        """)
+    env = {**os.environ, "MJWS_CACHE_DIR": str(cache)}
+    env.pop("NUMBA_CACHE_DIR", None)
+    return subprocess.Popen([sys.executable, "-c", code], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)  # fmt: skip
+
+
+def test_two_processes_on_an_empty_cache_share_it_cleanly(tmp_path) -> None:
+    """Two processes start together on an empty cache folder and write the same kernel: neither warns
+    (no file judged damaged or foreign, no folder replaced), both compute the closed form 3x + 1."""
+    cache = tmp_path / "cache"
+    for rnd in range(2):  # round 1: both compile and save; round 2: both load the saved entry
+        procs = [_load_and_run(cache, "pair") for _ in range(2)]
+        for p in procs:
+            out, err = p.communicate(timeout=300)
+            assert p.returncode == 0, err
+            assert err == "", (rnd, err)
+            assert out.strip() == str([3.0 * i + 1.0 for i in range(5)])
+    assert [p.name for p in cache.iterdir() if p.name.endswith(".tmp")] == []  # no temporary file left
+
+
+def test_subdir_made_by_another_process_meanwhile_is_accepted(tmp_path, monkeypatch) -> None:
+    """The race of two workers creating ``__pycache__``: the second one's mkdir fails with FileExistsError;
+    it checks the folder as it finds it instead of failing."""
+    real_mkdir = os.mkdir
+
+    def racing_mkdir(path, mode=0o777):
+        real_mkdir(path, 0o700)  # the other process wins
+        real_mkdir(path, mode)  # raises FileExistsError
+
+    monkeypatch.setattr(diskcache.os, "mkdir", racing_mkdir)
+    assert diskcache.private_subdir(tmp_path, "__pycache__") is None
+    assert (tmp_path / "__pycache__").is_dir()
+
+
+def test_entry_gone_since_listing_is_no_damage(tmp_path) -> None:
+    """A file listed and then renamed away by its writer (numba's ``.tmp.`` files) is no reason to remove
+    the module's cache entries."""
+    assert diskcache._entry_problem(tmp_path / "m.k-3.py311.nbi") is None
+    (tmp_path / "m.k-3.py311.nbi.tmp.abc").write_bytes(b"half written")  # not a pickle yet
+    kept = tmp_path / "m.k-3.py311.1.nbc"
+    kept.write_bytes(b"\x80\x04K\x01.")  # a well-formed pickle (the int 1)
+    (tmp_path / "m.k-3.py311.nbi").write_bytes(b"\x80\x04K\x01.\x80\x04K\x01.")
+    assert diskcache.check_numba_files(tmp_path, "m") is None
+    assert kept.exists()
+
+
+def test_kernel_compiled_ahead_is_loaded_not_compiled(tmp_path, monkeypatch) -> None:
+    """``compile_ahead`` starts a child that compiles for the given argument types; the first call here
+    then loads numba's entry (a cache hit, no compile) and computes the closed form."""
+    monkeypatch.setenv("MJWS_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.delenv("MJWS_COMPILE_AHEAD", raising=False)
+    source = _SOURCE.format(tag=f"ahead-{tmp_path.name}")
+    x, out = np.arange(7.0), np.zeros(7)
+    assert ahead.compile_ahead(source, "k", (x, out, 0, 7))
+    assert not ahead.compile_ahead(source, "k", (x, out, 0, 7))  # one child per module
+    fn = jit.kernel_module(source).k  # waits for the child
+    fn(x, out, 0, 7)
+    np.testing.assert_array_equal(out, 3.0 * x + 1.0)  # exact: one multiply and one add of small integers
+    assert sum(fn.stats.cache_hits.values()) == 1
+    assert sum(fn.stats.cache_misses.values()) == 0
+    assert not ahead.compile_ahead(source, "k", (x, out, 0, 7))  # loaded: nothing to do
+
+
+@pytest.mark.parametrize(
+    ("value", "text"),
+    [(np.zeros(3, np.uint32), "uint32[::1]"), (np.uint64(5), "uint64"), (3, "int64"), (0.5, "float64"),
+     (np.zeros((2, 2)), None), (np.zeros(4)[::2], None), (True, None), ("x", None)],
+)  # fmt: skip
+def test_type_text(value: object, text: str | None) -> None:
+    """What a child can be told: 1-d C-contiguous arrays and plain numbers; anything else is compiled where
+    it is called (``None``)."""
+    assert ahead.type_text(value) == text
