@@ -209,8 +209,10 @@ def _lane_lines() -> list[str]:
 
 
 def _finish(dof: int, draw: list[str]) -> list[str]:
-    """Lines after the last block: the lanes reduced (the farthest sample: ties to the lower index), its
-    configuration drawn again from its index, and ``stats`` written."""
+    """Lines after the last block: the lanes reduced (the farthest sample: ties to the lower index), ``stats``
+    written, and the configurations of the captures (their indices kept in ``cap_q``, exact in a float below
+    2^53) and of the farthest sample drawn again from their indices: one copy of the draw serves both, a
+    smaller kernel that compiles faster."""
     names = dict(zip(_LANES, range(len(_LANES)), strict=True))
     out = ["best = -1.0", "best_i = -1", f"for j in range({_B}):"]
     out += indent([
@@ -224,8 +226,16 @@ def _finish(dof: int, draw: list[str]) -> list[str]:
                             (6, "mxy", "max"), (7, "mxz", "max"), (10, "rs2", "max"), (11, "rh2", "max"),
                             (12, "rw2", "max"), (13, "rwh2", "max")):  # fmt: skip
         out.append(f"stats[{slot}] = sc[{names[name] * _B}:{(names[name] + 1) * _B}].{how}()")
-    out += ["if best_i >= 0:", "    i = best_i", *indent(draw, 4)]
-    out += [f"    stats[{WS_STATS + k}] = x{k}" for k in range(dof)]
+    out += [
+        "for c in range(ncap + 1):",
+        f"    i = int(cap_q[c * {dof}]) if c < ncap else best_i",
+        "    if i >= 0:",
+        *indent(draw, 8),
+        "        if c < ncap:",
+        *[f"            cap_q[c * {dof} + {k}] = x{k}" for k in range(dof)],
+        "        else:",
+        *[f"            stats[{WS_STATS + k}] = x{k}" for k in range(dof)],
+    ]
     return out
 
 
@@ -326,10 +336,8 @@ def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", s
         "                if (sparse[v >> 3] >> (v & 7)) & 1 and mark[v] != call_id:",
         "                    mark[v] = call_id",
         "                    if ncap < capmax:",
-        "                        i = i0 + j",
-        *indent(draw, 24),
         "                        cap_v[ncap] = v",
-        *[f"                        cap_q[ncap * {dof} + {k}] = x{k}" for k in range(dof)],
+        f"                        cap_q[ncap * {dof}] = i0 + j",
         "                        ncap += 1",
         "                    else:",
         "                        over = 1",
