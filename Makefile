@@ -8,6 +8,9 @@ export MUJOCO_GL ?= egl
 export MPLBACKEND ?= Agg
 # Material for MkDocs prints a banner about its successor on every build; the build's own warnings still show.
 export NO_MKDOCS_2_WARNING ?= 1
+# pytest workers (pytest-xdist): one per CPU by default; each runs its kernels on its share of the CPUs
+# (tests/conftest.py). `make test TEST_WORKERS=0` runs the tests in this one process.
+TEST_WORKERS ?= auto
 
 .PHONY: study test test-fast docs lint bench clean
 
@@ -26,7 +29,7 @@ test: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks examples
 	$(BIN)/ruff format --check src tests benchmarks examples
 	$(BIN)/mypy
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS)
 	$(MAKE) --no-print-directory docs
 
 # The documentation site (docs/, mkdocs.yml) into site/; any warning (a broken link, an unreadable docstring,
@@ -34,12 +37,13 @@ test: $(STAMP)
 docs: $(STAMP)
 	$(BIN)/python -m mkdocs build --strict --site-dir site
 
-# The edit loop: lint, types and the tests not marked slow (CI runs `make test`: everything, the docs build too).
+# The edit loop, under a minute warm: lint, types and the tests neither slow nor heavy (tests/heavy.txt: the
+# ones over a quarter of a second). CI runs `make test`: everything, the docs build too.
 test-fast: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks examples
 	$(BIN)/ruff format --check src tests benchmarks examples
 	$(BIN)/mypy
-	$(BIN)/python -m pytest -q -m "not slow"
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) -m "not slow and not heavy"
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/fk.py

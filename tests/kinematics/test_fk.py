@@ -75,7 +75,9 @@ def test_batch_equals_single(n: int) -> None:
 
 @pytest.mark.parametrize("seed", range(10))
 def test_compiled_equals_reference_on_random_tables(seed: int) -> None:
-    robot = random_robot(100 + seed)
+    # Tables 0-5 are test_composing_rows_one_at_a_time_equals_chain's too: their kernels (one per frame) are
+    # compiled once for both tests; each test still checks all its tables, at every frame.
+    robot = random_robot(seed)
     q = random_q(robot, 2000, seed)
     for frame in [None, *range(robot.n_joints + 1)]:
         np.testing.assert_allclose(robot.fk(q, frame=frame), robot.fk_reference(q, frame=frame), rtol=0, atol=1e-12)

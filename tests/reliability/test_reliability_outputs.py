@@ -159,6 +159,7 @@ def test_temp_files_are_removed_when_the_module_cannot_be_written(tmp_path, monk
         raise PermissionError(errno.EACCES, "Permission denied")
 
     monkeypatch.setattr(os, "replace", refuse)
+    monkeypatch.setattr(os, "link", refuse)  # a new module is linked into place (first writer wins), else renamed
     with pytest.raises(PermissionError):
         jit._write_source(tmp_path, tmp_path / "mjws_kernel_x.py", "x = 1\n")
     assert list(tmp_path.iterdir()) == []

@@ -46,13 +46,14 @@ def test_printed_matrix_is_not_a_rotation(alpha: float) -> None:
 
 def test_matlab_transmat_is_standard_dh_and_mjws() -> None:
     rng = np.random.default_rng(0)
-    for _ in range(50):
+    for k in range(50):
         a, alpha, d, theta = rng.uniform(-2, 2, 4)
         M = paper_matlab_TransMat(a, alpha, d, theta)
         np.testing.assert_allclose(M, textbook_standard(a, alpha, d, theta), atol=1e-15)
-        robot = Robot(name="row", convention="standard", joints=(Joint("revolute", a, alpha, d, 0, 0, (-3, 3), 0),))
-        np.testing.assert_allclose(robot.fk(np.array([theta])), M, atol=1e-14)
         assert np.linalg.det(M[:3, :3]) == pytest.approx(1.0)
+        if k < 10:  # mjws on the first ten rows: each row is a kernel of its own to compile (~1 s each)
+            robot = Robot(name="row", convention="standard", joints=(Joint("revolute", a, alpha, d, 0, 0, (-3, 3), 0),))
+            np.testing.assert_allclose(robot.fk(np.array([theta])), M, atol=1e-14)
 
 
 # The MATLAB listing of Section VI.A and VI.B, transcribed.
