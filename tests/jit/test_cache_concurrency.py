@@ -86,7 +86,7 @@ def test_kernel_compiled_ahead_is_loaded_not_compiled(tmp_path, monkeypatch) -> 
     """``compile_ahead`` starts a child that compiles for the given argument types; the first call here
     then loads numba's entry (a cache hit, no compile) and computes the closed form."""
     monkeypatch.setenv("MJWS_CACHE_DIR", str(tmp_path / "cache"))
-    monkeypatch.delenv("MJWS_COMPILE_AHEAD", raising=False)
+    monkeypatch.setenv("MJWS_COMPILE_AHEAD", "1")  # whatever the load (by default only with a CPU to spare)
     source = _SOURCE.format(tag=f"ahead-{tmp_path.name}")
     x, out = np.arange(7.0), np.zeros(7)
     assert ahead.compile_ahead(source, "k", (x, out, 0, 7))
@@ -108,3 +108,16 @@ def test_type_text(value: object, text: str | None) -> None:
     """What a child can be told: 1-d C-contiguous arrays and plain numbers; anything else is compiled where
     it is called (``None``)."""
     assert ahead.type_text(value) == text
+
+
+def test_compile_ahead_off_or_without_a_spare_cpu_starts_nothing(monkeypatch) -> None:
+    """``MJWS_COMPILE_AHEAD=0``, or by default a machine whose load average leaves no CPU free: no child."""
+    source = _SOURCE.format(tag="never-started")
+    args = (np.zeros(1), np.zeros(1), 0, 1)
+    monkeypatch.setenv("MJWS_COMPILE_AHEAD", "0")
+    assert not ahead.compile_ahead(source, "k", args)
+    monkeypatch.delenv("MJWS_COMPILE_AHEAD")
+    monkeypatch.setattr(ahead.os, "getloadavg", lambda: (1e6, 1e6, 1e6))  # busier than any CPU count
+    assert not ahead.spare_cpu()
+    assert not ahead.compile_ahead(source, "k", args)
+    assert jit._module_name(source) not in jit._ahead

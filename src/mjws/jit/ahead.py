@@ -1,23 +1,33 @@
-"""Compiling ahead: a kernel that a run needs later is compiled in a child process while this one works.
+"""Compiling ahead: kernels that a run needs later are compiled in a child process while this one works.
 
 numba compiles one function at a time in a process (a global lock), and a new arm's first workspace run
-compiles three kernels one after another (the uniform and refinement samplers, then ``fk`` for the plotted
-points: 8, 11 and 1.6 s on the project's 2-core machine). :func:`compile_ahead` hands a later one to a
-child process (``python -c``, no ``multiprocessing``: the caller's ``__main__`` is never imported again),
-which compiles it for the argument types given and lets numba write its disk cache entry (:mod:`numba`'s
-files are written to a temporary name and renamed: a reader sees the old entry or the whole new one).
+compiles three kernels one after another: the uniform and refinement samplers, then ``fk`` for the plotted
+points (8.9, 6.9 and 1.6 s for the UR5e on the project's 2-core machine, ``benchmarks/compile.py``).
+:func:`compile_ahead` queues a later one for a child process (``python -c``, no ``multiprocessing``: the
+caller's ``__main__`` is never imported again; the queue's children run one at a time, so with this process
+two compiles run at once). The child compiles for the argument types given and numba writes its disk cache
+entry (to a temporary name, then renamed: a reader sees no entry or the whole one).
 :func:`mjws.jit.runtime.kernel_module` waits for that child before loading the module, so the first call
-finds the entry and loads the machine code instead of compiling: the same code a compile here would give
-(numba keys the entry on the source, the argument types and the CPU), so the numbers do not change. When
-the child fails, numba compiles here as before. ``MJWS_COMPILE_AHEAD=0`` turns it off.
+finds the entry and loads the machine code instead of compiling: the code a compile here would give (numba
+keys the entry on the source, the argument types and the CPU), so the numbers do not change. When the child
+fails, numba compiles here as before.
+
+It only pays where a core is free: on a busy machine the two compiles share the cores, and the child's start
+(importing numba) is extra work; measured on the shared 2-core machine at load average 2-4, a UR5e's first
+run took 21 s with it and 17 s without. So by default (``MJWS_COMPILE_AHEAD`` unset) a child is started only
+when the load average leaves a CPU free (:func:`spare_cpu`); ``MJWS_COMPILE_AHEAD=1`` always, ``0`` never.
 """
 
 from __future__ import annotations
 
+import atexit
+import contextlib
 import json
 import os
+import queue
 import subprocess
 import sys
+import threading
 import warnings
 from pathlib import Path
 
@@ -25,7 +35,7 @@ import numpy as np
 
 from mjws.jit import runtime
 
-__all__ = ["compile_ahead", "type_text"]
+__all__ = ["compile_ahead", "spare_cpu", "type_text"]
 
 
 def type_text(value: object) -> str | None:
@@ -48,18 +58,30 @@ def type_text(value: object) -> str | None:
     return None
 
 
+def spare_cpu() -> bool:
+    """Whether a CPU is free for a child's compile besides this process: the one-minute load average is at
+    most the CPUs this process may use minus 1.5 (``False`` where there is no load average)."""
+    try:
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):
+        return False
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    return load <= cpus - 1.5
+
+
 def compile_ahead(source: str, attr: str, args: tuple[object, ...]) -> bool:
-    """Starts compiling function ``attr`` of the kernel module ``source`` for arguments typed like ``args``
-    in a child process. Nothing is started when the module is loaded here already, numba's index for it is
-    in the disk cache, a child compiles it already, an argument's type has no :func:`type_text`, or
-    ``MJWS_COMPILE_AHEAD=0``. Returns whether a child was started."""
-    if os.environ.get("MJWS_COMPILE_AHEAD", "1").strip() == "0":
+    """Queues compiling function ``attr`` of the kernel module ``source`` for arguments typed like ``args``
+    in a child process; the queue's children run one at a time, in order, so with the process itself two
+    compiles run at once. Nothing is queued when the module is loaded here already, numba's index for it is
+    in the disk cache, it is queued already, an argument's type has no :func:`type_text`, or no CPU is spare
+    (see the module doc; ``MJWS_COMPILE_AHEAD``). Returns whether it was queued."""
+    setting = os.environ.get("MJWS_COMPILE_AHEAD", "").strip()
+    if setting == "0" or (setting != "1" and not spare_cpu()):
         return False
     types = [type_text(a) for a in args]
     name = runtime._module_name(source)
+    global _worker
     with runtime._lock:
-        for done in [k for k, child in runtime._ahead.items() if child.poll() is not None]:
-            del runtime._ahead[done]  # reaped: finished children no one waited for
         if name in runtime._loaded or name in runtime._ahead or None in types:
             return False
         folder = runtime._writable_cache()
@@ -67,21 +89,51 @@ def compile_ahead(source: str, attr: str, args: tuple[object, ...]) -> bool:
             return False
         # Written here first: the child finds it whole and leaves it (numba's entry records its mtime).
         runtime._write_source(folder, folder / f"{name}.py", source)
-        env = dict(os.environ, MJWS_CACHE_DIR=str(folder))  # the folder this process chose, fallback included
-        root = str(Path(__file__).resolve().parents[2])  # the folder holding this mjws, whatever the child's path
-        env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH")) if p)
-        job = json.dumps({"source": source, "attr": attr, "types": types}).encode()
-        code = "from mjws.jit.ahead import _compile_job; _compile_job()"
+        done = runtime._ahead[name] = threading.Event()
+        _queue.put((folder, json.dumps({"source": source, "attr": attr, "types": types}).encode(), done))
+        if _worker is None:
+            _worker = threading.Thread(target=_work, name="mjws-compile-ahead", daemon=True)
+            _worker.start()
+        return True
+
+
+_queue: queue.SimpleQueue[tuple[Path, bytes, threading.Event]] = queue.SimpleQueue()
+_worker: threading.Thread | None = None
+_child: list[subprocess.Popen[bytes]] = []  # the one running now
+_TIMEOUT = 900.0  # seconds a child may take (a large kernel on a busy machine takes a minute)
+
+
+def _work() -> None:
+    """The queue's thread: one child per job, one after another; each job's event is set when its child ends
+    (whether it compiled or failed: the caller then loads, or compiles itself)."""
+    root = str(Path(__file__).resolve().parents[2])  # the folder holding this mjws, whatever the child's path
+    code = "from mjws.jit.ahead import _compile_job; _compile_job()"
+    while True:
+        folder, job, done = _queue.get()
         try:
+            env = dict(os.environ, MJWS_CACHE_DIR=str(folder))  # the folder this process chose (or its fallback)
+            env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH")) if p)
             child = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE, env=env,
                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
-            assert child.stdin is not None
-            child.stdin.write(job)
-            child.stdin.close()
-        except OSError:  # no process to spare: compiled here when needed
-            return False
-        runtime._ahead[name] = child
-        return True
+            _child[:] = [child]
+            try:
+                child.communicate(job, timeout=_TIMEOUT)
+            except subprocess.TimeoutExpired:  # stuck: given up, compiled where it is needed
+                child.kill()
+                child.wait()
+        except OSError:  # no process to spare: compiled where it is needed
+            pass
+        finally:
+            _child.clear()
+            done.set()
+
+
+@atexit.register
+def _stop() -> None:
+    """A child still compiling when this process ends is stopped (numba writes its files atomically)."""
+    for child in list(_child):
+        with contextlib.suppress(OSError):
+            child.kill()
 
 
 def _compile_job() -> None:

@@ -24,7 +24,6 @@ import importlib.util
 import itertools
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
 import threading
@@ -260,23 +259,14 @@ def _module_name(source: str) -> str:
     return f"mjws_kernel_{hashlib.sha256(source.encode()).hexdigest()[:20]}"
 
 
-_ahead: dict[str, subprocess.Popen[bytes]] = {}  # module name → the child compiling it (mjws.jit.ahead)
+_ahead: dict[str, threading.Event] = {}  # module name → set when the child compiling it ahead ended (jit.ahead)
 
 
 def _wait_ahead(name: str) -> None:
     with _lock:
-        child = _ahead.pop(name, None)
-    if child is not None:
-        child.wait()
-
-
-@atexit.register
-def _stop_ahead() -> None:
-    """Children still compiling when this process ends are stopped (numba writes its files atomically)."""
-    for child in list(_ahead.values()):
-        with contextlib.suppress(OSError):
-            child.kill()
-            child.wait()
+        done = _ahead.pop(name, None)
+    if done is not None:
+        done.wait()
 
 
 _by_robot: weakref.WeakKeyDictionary[Robot, dict[tuple[str, int | None], Callable[..., None]]] = (

@@ -100,8 +100,6 @@ def sample_workspace(
     sampler = Sampler(robot, frame, seed, voxel, client)
     if client is None and method == "refine":  # a new arm's refinement kernel compiles while the pilot runs
         sampler.ahead = ["perturb"]
-    if client is None and npts > 0:
-        fk_ahead(robot, frame)  # and the plotted points' fk
     history: list[tuple[int, float]] = []
     converged = False
     est: float | None = None
@@ -136,6 +134,8 @@ def sample_workspace(
         run(first // 2, "uniform", capture=True)
     else:
         run(first, base)
+    if client is None and npts > 0:
+        fk_ahead(robot, frame)  # the plotted points' fk: compiled ahead after the refinement kernel
     record()
     while sampler.drawn < budget:
         round_(min(sampler.drawn, budget - sampler.drawn))
