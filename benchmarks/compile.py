@@ -36,10 +36,11 @@ def load() -> str:
 
 def edited_spec(folder: Path) -> Path:
     """ur5e's spec with the upper arm (joint 2's ``a``) 1 mm longer."""
-    import mjws
+    from mjws.spec.catalog import bundled_spec
 
-    text = (Path(mjws.__file__).parent / "models" / "ur5e" / "ur5e.toml").read_text()
-    if "a = -0.425" not in text:  # a source checkout: models/ beside src/
+    spec = bundled_spec("ur5e")
+    text = spec.read_text() if spec is not None else ""
+    if "a = -0.425" not in text:
         raise SystemExit("ur5e.toml changed: update benchmarks/compile.py")
     path = folder / "ur5e-edit.toml"
     path.write_text(text.replace('name = "ur5e"', 'name = "ur5e_edit"').replace("a = -0.425", "a = -0.426", 1))

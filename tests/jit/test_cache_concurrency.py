@@ -121,3 +121,22 @@ def test_compile_ahead_off_or_without_a_spare_cpu_starts_nothing(monkeypatch) ->
     assert not ahead.spare_cpu()
     assert not ahead.compile_ahead(source, "k", args)
     assert jit._module_name(source) not in jit._ahead
+
+
+def test_two_processes_needing_the_same_new_kernel_compile_it_once(tmp_path) -> None:
+    """Started together on an empty cache, two processes need the same new ``fk`` kernel: the lock file makes
+    one compile it (numba's cache miss) and the other wait and load it (a hit); both get the same poses."""
+    code = (
+        "import numpy as np, mjws\n"
+        "from mjws.jit.runtime import robot_kernel\nfrom mjws.jit.kernels import fk_source\n"
+        "r = mjws.load_robot('smokie'); T = r.fk(np.full(r.dof, 0.25))\n"
+        "k = robot_kernel(r, 'fk', None, fk_source)\n"
+        "print(sum(k.stats.cache_hits.values()), sum(k.stats.cache_misses.values()), repr(T[:3, 3].tolist()))\n"
+    )
+    env = {**os.environ, "MJWS_CACHE_DIR": str(tmp_path / "cache"), "MJWS_COMPILE_AHEAD": "0"}
+    env.pop("NUMBA_CACHE_DIR", None)
+    procs = [subprocess.Popen([sys.executable, "-c", code], env=env, stdout=subprocess.PIPE, text=True) for _ in "ab"]
+    outs = [p.communicate(timeout=300)[0].split(maxsplit=2) for p in procs]
+    assert all(p.returncode == 0 for p in procs)
+    assert sorted((int(h), int(m)) for h, m, _ in outs) == [(0, 1), (1, 0)]
+    assert outs[0][2] == outs[1][2]

@@ -286,7 +286,48 @@ def robot_kernel(
         table = _by_robot.setdefault(robot, {})
         fn = table.get((kind, frame))
     if fn is None:
-        fn = getattr(kernel_module(make_source(robot, frame)), attr or kind)
+        source = make_source(robot, frame)
+        lock = _writable_cache() / f"{_module_name(source)}.lock"
+        fn = _OneCompile(getattr(kernel_module(source), attr or kind), lock)
         with _lock:
             table[(kind, frame)] = fn
     return fn
+
+
+class _OneCompile:
+    """A kernel whose first compile (or load from the disk cache) holds a lock file in the cache folder: of
+    several processes that need the same new kernel at once (test workers on an empty cache), one compiles and
+    the others wait, then load its entry instead of compiling it too. Other attributes are the kernel's."""
+
+    def __init__(self, fn: Callable[..., None], lock: Path) -> None:
+        self.fn, self.lock, self.ready, self.guard = fn, lock, False, threading.Lock()
+
+    def __call__(self, *args: object) -> None:
+        if not self.ready:
+            self._first(args)
+        self.fn(*args)
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self.fn, name)
+
+    def _first(self, args: tuple[object, ...]) -> None:
+        import numba
+
+        types = tuple(numba.typeof(a) for a in args)  # what numba's call would compile for
+        with self.guard:
+            if self.ready:
+                return
+            try:
+                import fcntl
+
+                fd = os.open(self.lock, os.O_RDWR | os.O_CREAT | _NOFOLLOW, 0o600)
+            except (ImportError, OSError):  # no locks here (Windows, a read-only cache): compiled unguarded
+                fd = -1
+            try:
+                if fd >= 0:
+                    fcntl.flock(fd, fcntl.LOCK_EX)
+                self.fn.compile(types)  # type: ignore[attr-defined]
+            finally:
+                if fd >= 0:
+                    os.close(fd)  # releases the lock
+            self.ready = True
