@@ -11,6 +11,8 @@ and what is never opened, in :mod:`mjws.jit.diskcache`).
 Threads: ``$MJWS_NUM_THREADS``, else ``$NUMBA_NUM_THREADS``, else the CPUs this process may use.
 Vector width: ``MJWS_VECTOR_BITS=512`` lets LLVM use 512-bit vectors on a CPU with AVX-512 (numba's
 own default prefers 256 bits there); see :func:`configure_vectors`.
+Compiling ahead (:mod:`mjws.jit.ahead`): a child process compiles a kernel that the run needs later;
+:func:`kernel_module` waits for it and loads what it wrote to the disk cache.
 """
 
 from __future__ import annotations
@@ -40,7 +42,15 @@ from mjws.jit import diskcache
 if TYPE_CHECKING:
     from mjws.kinematics.robot import Robot
 
-__all__ = ["BLOCK", "cache_dir", "configure_vectors", "kernel_module", "num_threads", "robot_kernel", "run_chunks"]
+__all__ = [
+    "BLOCK",
+    "cache_dir",
+    "configure_vectors",
+    "kernel_module",
+    "num_threads",
+    "robot_kernel",
+    "run_chunks",
+]
 
 _NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
 BLOCK = 256  # poses per block of the structure-of-arrays loops; chunk starts are multiples of it
@@ -191,6 +201,14 @@ def _write_source(folder: Path, path: Path, source: str) -> None:
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
+        if st is None:  # a new file: the first of several processes writing it wins, the file is never
+            try:  # replaced under another's feet (numba's entry records the file's mtime)
+                os.link(tmp, path)
+                return
+            except FileExistsError:
+                return _write_source(folder, path, source)  # written meanwhile: checked like any other
+            except OSError:  # no hard links here
+                pass
         os.replace(tmp, path)
     finally:
         with contextlib.suppress(FileNotFoundError):
@@ -213,8 +231,8 @@ def kernel_module(source: str) -> ModuleType:
     cache entry (the module file, numba's index or data) is removed and rebuilt, with one
     :class:`~mjws.errors.MjwsWarning`.
     """
-    digest = hashlib.sha256(source.encode()).hexdigest()[:20]
-    name = f"mjws_kernel_{digest}"
+    name = _module_name(source)
+    _wait_ahead(name)  # a child compiling it ahead: its cache entry is what we load
     with _lock:
         mod = _loaded.get(name)
         if mod is not None:
@@ -237,6 +255,20 @@ def kernel_module(source: str) -> ModuleType:
         return mod
 
 
+def _module_name(source: str) -> str:
+    return f"mjws_kernel_{hashlib.sha256(source.encode()).hexdigest()[:20]}"
+
+
+_ahead: dict[str, threading.Event] = {}  # module name → set when the child compiling it ahead ended (jit.ahead)
+
+
+def _wait_ahead(name: str) -> None:
+    with _lock:
+        done = _ahead.pop(name, None)
+    if done is not None:
+        done.wait()
+
+
 _by_robot: weakref.WeakKeyDictionary[Robot, dict[tuple[str, int | None], Callable[..., None]]] = (
     weakref.WeakKeyDictionary()
 )
@@ -254,7 +286,48 @@ def robot_kernel(
         table = _by_robot.setdefault(robot, {})
         fn = table.get((kind, frame))
     if fn is None:
-        fn = getattr(kernel_module(make_source(robot, frame)), attr or kind)
+        source = make_source(robot, frame)
+        lock = _writable_cache() / f"{_module_name(source)}.lock"
+        fn = _OneCompile(getattr(kernel_module(source), attr or kind), lock)
         with _lock:
             table[(kind, frame)] = fn
     return fn
+
+
+class _OneCompile:
+    """A kernel whose first compile (or load from the disk cache) holds a lock file in the cache folder: of
+    several processes that need the same new kernel at once (test workers on an empty cache), one compiles and
+    the others wait, then load its entry instead of compiling it too. Other attributes are the kernel's."""
+
+    def __init__(self, fn: Callable[..., None], lock: Path) -> None:
+        self.fn, self.lock, self.ready, self.guard = fn, lock, False, threading.Lock()
+
+    def __call__(self, *args: object) -> None:
+        if not self.ready:
+            self._first(args)
+        self.fn(*args)
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self.fn, name)
+
+    def _first(self, args: tuple[object, ...]) -> None:
+        import numba
+
+        types = tuple(numba.typeof(a) for a in args)  # what numba's call would compile for
+        with self.guard:
+            if self.ready:
+                return
+            try:
+                import fcntl
+
+                fd = os.open(self.lock, os.O_RDWR | os.O_CREAT | _NOFOLLOW, 0o600)
+            except (ImportError, OSError):  # no locks here (Windows, a read-only cache): compiled unguarded
+                fd = -1
+            try:
+                if fd >= 0:
+                    fcntl.flock(fd, fcntl.LOCK_EX)
+                self.fn.compile(types)  # type: ignore[attr-defined]
+            finally:
+                if fd >= 0:
+                    os.close(fd)  # releases the lock
+            self.ready = True

@@ -21,6 +21,7 @@ from mjws._types import ArrayF
 from mjws.core.limits import MAX_SAMPLES, check_count, check_int, check_positive, check_seed
 from mjws.errors import ArgumentError
 from mjws.formats.load import as_robot
+from mjws.jit.kernels import fk_ahead
 from mjws.jit.streams import Method, draw_configurations
 from mjws.kinematics.references import references
 from mjws.kinematics.robot import Robot
@@ -97,6 +98,8 @@ def sample_workspace(
     target = samples
     npts = min(points, samples) if samples is not None else points
     sampler = Sampler(robot, frame, seed, voxel, client)
+    if client is None and method == "refine":  # a new arm's refinement kernel compiles while the pilot runs
+        sampler.ahead = ["perturb"]
     history: list[tuple[int, float]] = []
     converged = False
     est: float | None = None
@@ -131,6 +134,8 @@ def sample_workspace(
         run(first // 2, "uniform", capture=True)
     else:
         run(first, base)
+    if client is None and npts > 0:
+        fk_ahead(robot, frame)  # the plotted points' fk: compiled ahead after the refinement kernel
     record()
     while sampler.drawn < budget:
         round_(min(sampler.drawn, budget - sampler.drawn))
