@@ -70,6 +70,10 @@ def test_files_written_and_table_rows(shared) -> None:
     text = (out / "compare.md").read_text()
     assert text.count("\n| `") == len(ARMS)  # a row per arm
     assert json.loads((out / "compare.json").read_text()) == json.loads(json_text(result.to_json()))
+    page = (out / "compare.html").read_text(encoding="utf-8")
+    assert "data:image/png;base64," in page or "data:image/webp;base64," in page  # the pictures inlined
+    assert 'compare_side.png"' not in page and '<script src="http' not in page  # no link out, no CDN
+    assert all(f"3-D view: {arm}" in page for arm in ARMS)  # each arm's scene
 
 
 def test_second_run_hits_the_cache(shared, monkeypatch) -> None:

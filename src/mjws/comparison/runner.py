@@ -35,7 +35,7 @@ __all__ = ["FILES", "TASK_FILES", "Align", "Comparison", "compare"]
 
 Align = Literal["mount", "shoulder"]
 #: What :func:`compare` writes into its folder (``compare_side`` also as ``.svg``); with tasks also ``TASK_FILES``.
-FILES = ("compare.md", "compare.json", "compare_side.png", "compare_side.svg", "compare_top.png",
+FILES = ("compare.md", "compare.html", "compare.json", "compare_side.png", "compare_side.svg", "compare_top.png",
          "compare_index.png", "compare_hist.png")  # fmt: skip
 TASK_FILES = ("compare_tasks.png",)
 
@@ -185,3 +185,17 @@ def _write(result: Comparison, out: Path, warn: Callable[[str], None]) -> None:
     data = result.to_json()
     result.files.append(atomic_write_text(out / "compare.json", json_text(data) + "\n"))
     result.files.append(atomic_write_text(out / "compare.md", format_table(data, result.files)))
+    result.files.append(_write_page(result))
+
+
+def _write_page(result: Comparison) -> Path:
+    """``compare.html``: ``compare.md`` as one self-contained page (:func:`mjws.viewer.html.write_report_html`:
+    the pictures inlined) with each arm at home in 3-D inside its envelope and map."""
+    from mjws.viewer.figures import scene_figure
+    from mjws.viewer.html import write_report_html
+
+    assert result.out_dir is not None
+    scenes = {a.robot.name: scene_figure(a.robot, envelope=a.envelope, dmap=a.dexterity,
+                                         title=f"{a.robot.name} at home: envelope and dexterity map")
+              for a in result.arms}  # fmt: skip
+    return write_report_html(result.out_dir / "compare.md", result.out_dir / "compare.html", scenes=scenes)
