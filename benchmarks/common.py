@@ -48,9 +48,26 @@ def machine() -> str:
 
     cpu = cpu_model()
     return (
-        f"{os.cpu_count()} CPUs ({cpu}), {num_threads()} mjws threads, Python {platform.python_version()}, "
-        f"numpy {numpy.__version__}, numba {numba.__version__}, mujoco {mujoco.__version__}"
+        f"{os.cpu_count()} CPUs ({cpu}), {num_threads()} mjws threads, kernels for {kernel_target()}, "
+        f"Python {platform.python_version()}, numpy {numpy.__version__}, numba {numba.__version__}, "
+        f"mujoco {mujoco.__version__}"
     )
+
+
+def kernel_target() -> str:
+    """What the kernels are compiled for: LLVM's CPU name (``znver2``, ``skylake-avx512``, …), the widest vectors
+    LLVM may use there, and the optimisation level (``-O2``, :data:`mjws.jit.compiling.KERNEL_OPT`)."""
+    import llvmlite.binding as llvm
+    from numba.core import config
+
+    from mjws.jit.compiling import KERNEL_OPT
+
+    name = config.CPU_NAME or llvm.get_host_cpu_name()
+    features = config.CPU_FEATURES or llvm.get_host_cpu_features().flatten()
+    wide = "+avx512f" in features and "-prefer-256-bit" in features
+    bits = 512 if wide else 256 if "+avx2" in features or "+avx" in features else 128
+    opt = os.environ.get("NUMBA_OPT") or KERNEL_OPT
+    return f"{name} ({bits}-bit vectors, -O{opt})"
 
 
 def table(rows: list[tuple[str, float]], baseline: str) -> str:

@@ -39,9 +39,10 @@ def main() -> None:
         sources["cc"] = crosscheck_source(robot)
         sweep = robot.free[0]
         for frame in (None, robot.dof):
-            for method in ("uniform", "kronecker", "perturb"):
+            for method in ("uniform", "kronecker", "perturb", ("uniform", "perturb", "kronecker")):
                 for mode, ncut in ((0, 1), (1, 1), (2, 1), (2, 3), (3, 1)):
-                    sources[f"ws/{frame}/{method}/{mode}/{ncut}"] = workspace_source(
+                    tag = method if isinstance(method, str) else "all"
+                    sources[f"ws/{frame}/{tag}/{mode}/{ncut}"] = workspace_source(
                         robot, frame, method, sweep, mode, ncut
                     )
             for layout in ("voxels", "rings", "sectors"):

@@ -82,7 +82,7 @@ def ws_call(s: Sampler, kernel: Callable[..., object]) -> Callable[[int, int], o
                                1 / s.voxel, nx, ny, nz, s.grids[0], s.no_bits, s.center, np.zeros(14 + dof),
                                np.zeros(1, np.int64), np.zeros(dof), 0, s.no_marks, np.uint32(1), sp.axis, sp.c2,
                                sp.n1, sp.n2, sp.o1, sp.o2, float(sp.direction), s.cells[0]["cells"],
-                               s.cells[0]["ext"])  # fmt: skip
+                               s.cells[0]["ext"], 0)  # fmt: skip
 
 
 def draw_sincos_source(robot: mjws.Robot, draw: bool = True, trig: bool = True) -> str:

@@ -33,7 +33,7 @@ from mjws.core.limits import MAX_SAMPLES, check_int, check_positive, check_seed
 from mjws.errors import ArgumentError
 from mjws.formats.load import as_robot
 from mjws.jit.kernels import fk_compiled, jacobian_compiled
-from mjws.jit.runtime import kernel_module
+from mjws.jit.runtime import module_kernel
 from mjws.jit.streams import configurations_at, splitmix_key
 from mjws.kinematics.transforms import check_poses
 
@@ -197,7 +197,7 @@ def _errors(robot: Robot, q: ArrayF, target: ArrayF, position_only: bool) -> tup
     if position_only:
         return dp, np.zeros_like(dp), np.linalg.norm(dp, axis=1)
     w = np.empty_like(dp)
-    kernel_module(_ROTATION_SOURCE).rotation_error(np.ascontiguousarray(target), T, w)
+    module_kernel(_ROTATION_SOURCE, "rotation_error")(np.ascontiguousarray(target), T, w)
     return dp, w, np.linalg.norm(dp, axis=1)
 
 

@@ -30,7 +30,7 @@ import numpy.typing as npt
 from mjws._types import ArrayF
 from mjws.core.limits import check_memory
 from mjws.errors import ArgumentError
-from mjws.jit.runtime import kernel_module, run_chunks
+from mjws.jit.runtime import module_kernel, run_chunks
 
 if TYPE_CHECKING:
     from mjws.dexterity.map import DexterityMap
@@ -236,7 +236,7 @@ def held(dmap: DexterityMap, tasks: ArrayF, bases: ArrayF, orow: npt.NDArray[np.
     shifts = [np.zeros(3)]
     if margin > 0:
         shifts += list(np.vstack([np.eye(3), -np.eye(3)]) * (margin * dmap.voxel_m))
-    fn = kernel_module(_SOURCE).inverse
+    fn = module_kernel(_SOURCE, "inverse")
     revolution = dmap.symmetry == "revolution"
     n = (*dmap.cell_shape, 1, 1)[:3]
     P = np.ascontiguousarray(tasks[:, :3, 3])

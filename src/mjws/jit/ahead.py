@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mjws.jit import runtime
+from mjws.jit import compiling, runtime
 
 __all__ = ["compile_ahead", "spare_cpu", "type_text"]
 
@@ -145,4 +145,5 @@ def _compile_job() -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the parent reports cache problems itself
         # A tuple of types, as a call passes it: numba keys the cache entry on that very object.
-        getattr(runtime.kernel_module(job["source"]), job["attr"]).compile(tuple(args))
+        with compiling.kernel_opt():
+            getattr(runtime.kernel_module(job["source"]), job["attr"]).compile(tuple(args))

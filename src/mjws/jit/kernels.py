@@ -1,6 +1,7 @@
 """The generated kernels: each DH table's chain as straight-line numba code.
 
-* ``fk`` (:func:`fk_source`): poses ``(N, 4, 4)`` from configurations, structure-of-arrays blocks;
+* ``fk`` (:func:`fk_source`): poses ``(N, 4, 4)`` from configurations, structure-of-arrays blocks; the DH frames
+  on the way all come from one kernel (:func:`fk_frames_source`), so a table compiles two ``fk`` kernels at most;
 * ``jac`` (:func:`jacobian_source`): the geometric Jacobian ``(N, 6, dof)``;
 * ``cc`` (:func:`crosscheck_source`): MuJoCo's site poses against the chain, the largest
   error per configuration, no pose stored;
@@ -21,7 +22,7 @@ import numpy as np
 
 from mjws._types import ArrayF
 from mjws.jit.ahead import compile_ahead
-from mjws.jit.codegen import SINCOS_CONSTANTS, ChainCode, chain_code
+from mjws.jit.codegen import SINCOS_CONSTANTS, ChainCode, Lin, chain_code
 from mjws.jit.runtime import BLOCK, robot_kernel, run_chunks
 
 if TYPE_CHECKING:
@@ -32,6 +33,7 @@ __all__ = [
     "crosscheck_source",
     "fk_ahead",
     "fk_compiled",
+    "fk_frames_source",
     "fk_source",
     "header",
     "indent",
@@ -61,7 +63,7 @@ def indent(lines: list[str], n: int) -> list[str]:
 
 
 def fk_source(robot: Robot, frame: int | None) -> str:
-    """Python source of the ``fk(q, out)`` kernel for one table and frame.
+    """Python source of the ``fk(q, out, start, stop)`` kernel for one table and frame.
 
     ``fk(q, out, start, stop)`` computes poses ``start:stop`` (``start`` a multiple of
     ``BLOCK``) without the GIL, so :func:`run_chunks` can spread one call over threads.
@@ -71,20 +73,42 @@ def fk_source(robot: Robot, frame: int | None) -> str:
     alias check is a single range test), and the results are transposed back into
     the caller's ``(N, 4, 4)`` array.
     """
+    code = chain_code(robot, frame, [f"x{k}" for k in range(robot.dof)])
+    return _fk_module(robot, "fk(q, out, start, stop)", code, [code.entries])
+
+
+def fk_frames_source(robot: Robot, frame: int | None = None) -> str:
+    """Source of ``fk(q, out, start, stop, frame)``: the pose of DH frame ``frame`` (``1 … n_joints``, a runtime
+    argument), one kernel for every frame on the way.
+
+    The whole chain runs (a frame's pose is a step of it: :attr:`~mjws.jit.codegen.ChainCode.frames`, the same
+    linear forms, so the same bits as :func:`fk_source` of that frame; ``tests/kinematics/test_fk.py`` compares)
+    and every frame's 12 entries go to the scratch, from which the asked one is copied out. Slower per pose than
+    :func:`fk_source`, which serves the tool frame, the one sampling and IK ask for.
+    """
+    del frame  # every frame
+    code = chain_code(robot, None, [f"x{k}" for k in range(robot.dof)])
+    return _fk_module(robot, "fk(q, out, start, stop, frame)", code, code.frames[1:], "(frame - 1) * 12")
+
+
+def _fk_module(robot: Robot, signature: str, code: ChainCode, poses: list[list[list[Lin]]], row: str = "") -> str:
+    """The ``fk`` module: ``code`` over a block, the 12 entries of each pose in ``poses`` into the scratch, then
+    the 12 from scratch row ``row`` (source; the first without it) on copied out."""
     dof = robot.dof
     B = BLOCK
-    code = chain_code(robot, frame, [f"x{k}" for k in range(dof)])
     body = [f"x{k} = qs[{k * B} + j]" for k in range(dof)]
     body += code.lines
-    for r in range(3):
-        for c in range(4):
-            body.append(f"os[{(4 * r + c) * B} + j] = {code.entries[r][c].expr()}")
+    for p, entries in enumerate(poses):
+        for r in range(3):
+            for c in range(4):
+                body.append(f"os[{(12 * p + 4 * r + c) * B} + j] = {entries[r][c].expr()}")
     lines = [
         *header(),
         "@numba.njit(nogil=True, cache=True, fastmath={'contract'}, boundscheck=False)",
-        "def fk(q, out, start, stop):",
+        f"def {signature}:",
         f"    qs = np.empty({dof * B})",
-        f"    os = np.empty({12 * B})",
+        f"    os = np.empty({12 * len(poses) * B})",
+        *([f"    row = {row}"] if row else []),
         f"    for i0 in range(start, stop, {B}):",
         f"        m = min({B}, stop - i0)",
         "        for j in range(m):",
@@ -97,7 +121,7 @@ def fk_source(robot: Robot, frame: int | None) -> str:
         "        for j in range(m):",
         "            o = (i0 + j) * 16",
         "            for k in range(12):",
-        f"                out[o + k] = os[k * {B} + j]",
+        f"                out[o + k] = os[{'(row + k)' if row else 'k'} * {B} + j]",
         "            out[o + 12] = 0.0",
         "            out[o + 13] = 0.0",
         "            out[o + 14] = 0.0",
@@ -213,13 +237,19 @@ def fk_compiled(robot: Robot, q: ArrayF, frame: int | None, out: ArrayF | None =
         out[:] = robot.base
         return out
     if qc.shape[0]:
-        kernel = robot_kernel(robot, "fk", frame, fk_source)
         qf, of = qc.reshape(-1), out.reshape(-1)
-        run_chunks(lambda a, b: kernel(qf, of, a, b), qc.shape[0])
+        if frame is None:
+            kernel = robot_kernel(robot, "fk", None, fk_source)
+            run_chunks(lambda a, b: kernel(qf, of, a, b), qc.shape[0])
+        else:  # a DH frame on the way: the one kernel of them all
+            frames = robot_kernel(robot, "fk_frames", None, fk_frames_source, attr="fk")
+            run_chunks(lambda a, b: frames(qf, of, a, b, frame), qc.shape[0])
     return out
 
 
 def fk_ahead(robot: Robot, frame: int | None) -> None:
     """Starts compiling the ``fk`` kernel of :func:`fk_compiled` in a child process (:mod:`mjws.jit.ahead`)."""
-    if frame != 0:
-        compile_ahead(fk_source(robot, frame), "fk", (np.empty(0), np.empty(0), 0, 0))
+    if frame is None:
+        compile_ahead(fk_source(robot, None), "fk", (np.empty(0), np.empty(0), 0, 0))
+    elif frame != 0:
+        compile_ahead(fk_frames_source(robot), "fk", (np.empty(0), np.empty(0), 0, 0, frame))

@@ -9,6 +9,7 @@ Cache folder: ``$MJWS_CACHE_DIR``, else ``$XDG_CACHE_HOME/mjws``, else ``~/.cach
 that is not private or not writable, a private per-user folder under the system's temporary folder (the rules,
 and what is never opened, in :mod:`mjws.jit.diskcache`).
 Threads: ``$MJWS_NUM_THREADS``, else ``$NUMBA_NUM_THREADS``, else the CPUs this process may use.
+Compiling: once across processes, at LLVM ``-O2`` (:mod:`mjws.jit.compiling`).
 Vector width: ``MJWS_VECTOR_BITS=512`` lets LLVM use 512-bit vectors on a CPU with AVX-512 (numba's
 own default prefers 256 bits there); see :func:`configure_vectors`.
 Compiling ahead (:mod:`mjws.jit.ahead`): a child process compiles a kernel that the run needs later;
@@ -38,6 +39,7 @@ from typing import TYPE_CHECKING
 from mjws.core.limits import MAX_THREADS
 from mjws.errors import ArgumentError, MjwsWarning
 from mjws.jit import diskcache
+from mjws.jit.compiling import OneCompile
 
 if TYPE_CHECKING:
     from mjws.kinematics.robot import Robot
@@ -47,6 +49,7 @@ __all__ = [
     "cache_dir",
     "configure_vectors",
     "kernel_module",
+    "module_kernel",
     "num_threads",
     "robot_kernel",
     "run_chunks",
@@ -288,46 +291,23 @@ def robot_kernel(
     if fn is None:
         source = make_source(robot, frame)
         lock = _writable_cache() / f"{_module_name(source)}.lock"
-        fn = _OneCompile(getattr(kernel_module(source), attr or kind), lock)
+        fn = OneCompile(getattr(kernel_module(source), attr or kind), lock)
         with _lock:
             table[(kind, frame)] = fn
     return fn
 
 
-class _OneCompile:
-    """A kernel whose first compile (or load from the disk cache) holds a lock file in the cache folder: of
-    several processes that need the same new kernel at once (test workers on an empty cache), one compiles and
-    the others wait, then load its entry instead of compiling it too. Other attributes are the kernel's."""
+def module_kernel(source: str, attr: str) -> Callable[..., None]:
+    """The function ``attr`` of the module ``source`` (a fixed kernel of mjws's own), compiled once across processes
+    and at :data:`KERNEL_OPT`, as :func:`robot_kernel`'s are."""
+    name = _module_name(source)
+    with _lock:
+        fn = _fixed.get((name, attr))
+    if fn is None:
+        fn = OneCompile(getattr(kernel_module(source), attr), _writable_cache() / f"{name}.lock")
+        with _lock:
+            fn = _fixed.setdefault((name, attr), fn)
+    return fn
 
-    def __init__(self, fn: Callable[..., None], lock: Path) -> None:
-        self.fn, self.lock, self.ready, self.guard = fn, lock, False, threading.Lock()
 
-    def __call__(self, *args: object) -> None:
-        if not self.ready:
-            self._first(args)
-        self.fn(*args)
-
-    def __getattr__(self, name: str) -> object:
-        return getattr(self.fn, name)
-
-    def _first(self, args: tuple[object, ...]) -> None:
-        import numba
-
-        types = tuple(numba.typeof(a) for a in args)  # what numba's call would compile for
-        with self.guard:
-            if self.ready:
-                return
-            try:
-                import fcntl
-
-                fd = os.open(self.lock, os.O_RDWR | os.O_CREAT | _NOFOLLOW, 0o600)
-            except (ImportError, OSError):  # no locks here (Windows, a read-only cache): compiled unguarded
-                fd = -1
-            try:
-                if fd >= 0:
-                    fcntl.flock(fd, fcntl.LOCK_EX)
-                self.fn.compile(types)  # type: ignore[attr-defined]
-            finally:
-                if fd >= 0:
-                    os.close(fd)  # releases the lock
-            self.ready = True
+_fixed: dict[tuple[str, str], Callable[..., None]] = {}

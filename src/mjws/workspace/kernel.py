@@ -30,9 +30,11 @@ from mjws.kinematics.references import references
 if TYPE_CHECKING:
     from mjws.kinematics.robot import Robot
 
-__all__ = ["WS_STATS", "workspace_source"]
+__all__ = ["METHODS", "WS_STATS", "workspace_source"]
 
 _B = 512
+#: The draws one ``ws`` kernel holds; its last argument ``mid`` picks one by its index here.
+METHODS = ("uniform", "perturb", "kronecker")
 #: stats: [max r² from DH frame 0, its index, min xyz, max xyz, captures, overflow, max shoulder r²,
 #: max horizontal ρ², max wrist-centre r² from the shoulder, max wrist-centre ρ²] (+ dof: the farthest q)
 WS_STATS = 14
@@ -208,6 +210,13 @@ def _lane_lines() -> list[str]:
     return out
 
 
+def _switch(cases: list[tuple[int, list[str]]]) -> list[str]:
+    """Lines running the lines of the case whose method id equals ``mid`` (the last case otherwise)."""
+    heads = [f"{'if' if n == 0 else 'elif'} mid == {mid}:" for n, (mid, _) in enumerate(cases[:-1])] + ["else:"]
+    pairs = zip(heads, (c for _, c in cases), strict=True)
+    return cases[0][1] if len(cases) == 1 else [x for h, c in pairs for x in (h, *indent(c, 4))]
+
+
 def _finish(dof: int, draw: list[str]) -> list[str]:
     """Lines after the last block: the lanes reduced (the farthest sample: ties to the lower index), ``stats``
     written, and the configurations of the captures (their indices kept in ``cap_q``, exact in a float below
@@ -239,14 +248,15 @@ def _finish(dof: int, draw: list[str]) -> list[str]:
     return out
 
 
-def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", sweep: int = -1,
+def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, ...] = METHODS, sweep: int = -1,
                      mode: int = 0, ncut: int = 1) -> str:  # fmt: skip
-    """Source of the fused ``ws`` kernel for one table, frame, stream and sweep plan.
+    """Source of the fused ``ws`` kernel for one table, frame and sweep plan, holding the draws of ``method``
+    (all of :data:`METHODS` by default: one kernel, compiled once, serves the pilot and the refinement).
 
     ``ws(key, shifts, seeds, nseeds, sig, start, stop, lo, span, origin, inv_voxel, nx, ny, nz,
     grid, sparse, center, stats, cap_v, cap_q, capmax, mark, call_id, axis, c2, n1, n2, o1, o2,
-    sdir, cells, ext)`` draws samples ``start:stop`` (the streams are defined in
-    :mod:`mjws.jit.streams`):
+    sdir, cells, ext, mid)`` draws samples ``start:stop`` of the stream ``METHODS[mid]`` (the streams are
+    defined in :mod:`mjws.jit.streams`; a kernel of one method ignores ``mid``):
 
     * ``"uniform"``: joint k of sample i is ``lo_k + span_k·u``, ``u`` the SplitMix64 output of
       counter ``i·dof + k + 1`` in the stream ``key`` (iid);
@@ -272,11 +282,11 @@ def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", s
     """
     dof = robot.dof
     B = _B
+    methods = (method,) if isinstance(method, str) else tuple(method)
     if sweep < 0:
         mode = 0
     # Points only, each carried back joint by joint (no frame's rotation is ever formed).
     chain, points = points_code(robot, _reach_points(robot, frame), [f"x{k}" for k in range(dof)])
-    draw = _draw(robot, method)
     nrows = _ANG + (ncut if mode == 2 else 1)
     # "perturb": the block's seed configurations, gathered by a scalar loop into rows from ``nrows``.
     gather = [
@@ -284,17 +294,20 @@ def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", s
         "for j in range(m):",
         *[f"    sc[{(nrows + k) * B} + j] = seeds[sr * {dof} + {k}]" for k in range(dof)],
         "    sr = 0 if sr + 1 == nseeds else sr + 1",
-    ] if method == "perturb" else []  # fmt: skip
+    ]  # fmt: skip
     body = [*chain, *_reach_lines(robot, frame, points), f"qsw = x{sweep}" if sweep >= 0 else "qsw = 0.0"]
     row = robot.free[sweep] if sweep >= 0 else -1
     body += _lane_lines() + _sweep_first(mode, ncut, (f"s{row}", f"c{row}"))
     # The draw in a loop of its own (measured faster than fused: fewer live values), of the joints the
     # arithmetic uses (the WAM's position does not depend on joint 7).
     used = {k for k in range(dof) if re.search(rf"\bx{k}\b", "\n".join(body))}
-    xrow = nrows + (dof if method == "perturb" else 0)
-    drawloop = ["for j in range(m):", "    i = i0 + j",
-                *indent(_draw(robot, method, f"sc[{nrows * B} + {{k}} * {B} + j]", used), 4),
+    xrow = nrows + dof
+
+    def drawloop(how: str) -> list[str]:
+        return [*(gather if how == "perturb" else []), "for j in range(m):", "    i = i0 + j",
+                *indent(_draw(robot, how, f"sc[{nrows * B} + {{k}} * {B} + j]", used), 4),
                 *[f"    sc[{(xrow + k) * B} + j] = x{k}" for k in sorted(used)]]  # fmt: skip
+
     body = [f"x{k} = sc[{(xrow + k) * B} + j]" for k in sorted(used)] + body
     hoist = [f"{p}_{k} = {p}[{k}]" for p in ("lo", "span", "sig") for k in range(dof)]
     hoist += [f"ax{k} = axis[{k}]" for k in range(12)]
@@ -310,10 +323,10 @@ def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", s
         "@numba.njit(nogil=True, cache=True, fastmath={'contract'}, boundscheck=False, error_model='numpy')",
         "def ws(key, shifts, seeds, nseeds, sig, start, stop, lo, span, origin, inv_voxel, nx, ny, nz,",
         "       grid, sparse, center, stats, cap_v, cap_q, capmax, mark, call_id, axis, c2, n1, n2, o1, o2,",
-        "       sdir, cells, ext):",
+        "       sdir, cells, ext, mid):",
         # One float and one integer scratch (a single base pointer each keeps the vectoriser's alias
         # checks to one range test): the lanes and angles; the lanes' farthest index, cell, voxel.
-        f"    sc = np.empty({(nrows + (2 * dof if method == 'perturb' else dof)) * B})",
+        f"    sc = np.empty({(nrows + 2 * dof) * B})",
         f"    si = np.full({3 * B}, -1, dtype=np.int64)",
         *[f"    sc[{r * B}:{(r + 1) * B}] = {v}" for r, v in enumerate(_LANE_INIT)],
         *indent(hoist, 4),
@@ -322,8 +335,7 @@ def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", s
         "    inv_c2 = 1.0 / c2",
         f"    for i0 in range(start, stop, {B}):",
         f"        m = min({B}, stop - i0)",
-        *indent(gather, 8),
-        *indent(drawloop, 8),
+        *indent(_switch([(METHODS.index(m), drawloop(m)) for m in methods]), 8),
         "        for j in range(m):",
         "            i = i0 + j",
         *indent(body, 12),
@@ -341,6 +353,6 @@ def workspace_source(robot: Robot, frame: int | None, method: str = "uniform", s
         "                        ncap += 1",
         "                    else:",
         "                        over = 1",
-        *indent(_finish(dof, draw), 4),
+        *indent(_finish(dof, _switch([(METHODS.index(m), _draw(robot, m)) for m in methods])), 4),
     ]
     return "\n".join(lines) + "\n"

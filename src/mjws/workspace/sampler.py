@@ -16,11 +16,10 @@ import numpy.typing as npt
 from mjws._types import ArrayF, ArrayI, ArrayU32
 from mjws.core.limits import check_memory, memory_budget
 from mjws.jit import streams
-from mjws.jit.ahead import compile_ahead
 from mjws.jit.runtime import num_threads, robot_kernel, run_chunks
 from mjws.workspace.continuum import angle_of_pseudo, plan
 from mjws.workspace.grid import grid_geometry
-from mjws.workspace.kernel import WS_STATS, workspace_source
+from mjws.workspace.kernel import METHODS, WS_STATS, workspace_source
 
 if TYPE_CHECKING:
     from mjws.kinematics.robot import Robot
@@ -82,7 +81,6 @@ class Sampler:
         self.captures: list[tuple[ArrayI, ArrayF]] = []
         self.marks: list[ArrayU32] = []
         self.call_id = 0
-        self.ahead: list[str] = []  # methods whose kernels the first local draw has compiled ahead (jit.ahead)
 
     def memory(self, capture: bool) -> tuple[int, str]:
         """Bytes held at once, and their breakdown: per thread a grid (and with ``capture`` its marks) and
@@ -113,10 +111,11 @@ class Sampler:
             "ext": np.tile(np.array([np.inf, -np.inf], dtype=np.float32), n * sp.ncut if sp.mode >= 2 else 1),
         }
 
-    def _kernel(self, method: str) -> Callable[..., None]:
+    def _kernel(self) -> Callable[..., None]:
+        """The ``ws`` kernel of every method (:data:`~mjws.workspace.kernel.METHODS`: one compile serves them all)."""
         sp = self.sweep
-        return robot_kernel(self.robot, f"ws_{method}", self.frame,
-                            lambda r, f: workspace_source(r, f, method, sp.joint, sp.mode, sp.ncut), "ws")  # fmt: skip
+        return robot_kernel(self.robot, "ws", self.frame,
+                            lambda r, f: workspace_source(r, f, METHODS, sp.joint, sp.mode, sp.ncut))  # fmt: skip
 
     def draw(
         self,
@@ -133,7 +132,8 @@ class Sampler:
         if self.client is not None:
             self._draw_on_cluster(n, method, capture, seeds)
             return
-        kernel = self._kernel(method)
+        kernel = self._kernel()
+        mid = METHODS.index(method)
         start, stop = self.drawn, self.drawn + n
         per = -(-(stop - start) // self.threads)
         spans = [(start + t * per, min(stop, start + (t + 1) * per)) for t in range(self.threads)]
@@ -163,15 +163,11 @@ class Sampler:
             return (key, self.shifts, seed_arr, nseeds, self.sig, a, b, self.lo, self.span, origin, inv,
                     nx, ny, nz, self.grids[t], sparse, self.center, stats[t], cap_v[t], cap_q[t], capmax,
                     marks[t], np.uint32(self.call_id), sp.axis, sp.c2, sp.n1, sp.n2, sp.o1, sp.o2,
-                    float(sp.direction), *(self.cells[t][k] for k in _ARRAYS))  # fmt: skip
+                    float(sp.direction), *(self.cells[t][k] for k in _ARRAYS), mid)  # fmt: skip
 
         def work(t: int) -> None:
             if spans[t][1] > spans[t][0]:
                 kernel(*args(t))
-
-        for later in self.ahead:  # every method's kernel takes the same arguments
-            compile_ahead(workspace_source(self.robot, self.frame, later, sp.joint, sp.mode, sp.ncut), "ws", args(0))
-        self.ahead = []
 
         def work_range(a: int, b: int) -> None:
             for t in range(a, b):

@@ -98,8 +98,6 @@ def sample_workspace(
     target = samples
     npts = min(points, samples) if samples is not None else points
     sampler = Sampler(robot, frame, seed, voxel, client)
-    if client is None and method == "refine":  # a new arm's refinement kernel compiles while the pilot runs
-        sampler.ahead = ["perturb"]
     history: list[tuple[int, float]] = []
     converged = False
     est: float | None = None
