@@ -123,3 +123,30 @@ def test_the_frames_kernel_agrees_with_each_frames_own_kernel(name: str) -> None
         assert np.abs(got - want).max() <= 2 * np.finfo(float).eps, frame
         assert np.mean(got == want) > 0.9, frame
         assert frame == 1 or np.ptp(got[:, :3, :3], axis=0).max() > 0.5  # real poses: joint 1 turns them
+
+
+def test_the_typing_memo_changes_no_instruction(tmp_path) -> None:
+    """The fused workspace kernel of a partial-turn shell (every draw, the sweep cells) compiled in two fresh
+    processes, with the memo and with ``MJWS_TYPING_MEMO=0``: the same LLVM IR, character for character; and the
+    memo was used (it holds entries)."""
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "import hashlib, sys\nsys.path.insert(0, 'tests')\nfrom helpers import PART, shell\n"
+        "from mjws.jit import compiling, runtime\nfrom mjws.workspace.kernel import workspace_source\n"
+        "from mjws.workspace.sampler import Sampler\n"
+        "s = Sampler(shell(PART), None, 0, 0.03, threads=1)\nsp = s.sweep\n"
+        "fn = runtime.kernel_module(workspace_source(s.robot, None, sweep=sp.joint, mode=sp.mode, ncut=sp.ncut)).ws\n"
+        "s._kernel = lambda: runtime.OneCompile(fn, runtime._writable_cache() / 'x.lock')\ns.run(1000)\n"
+        "print(hashlib.sha256(fn.inspect_llvm(fn.signatures[0]).encode()).hexdigest(), len(compiling._MEMO))\n"
+    )
+    out = []
+    for memo in ("1", "0"):
+        env = {**os.environ, "MJWS_CACHE_DIR": str(tmp_path / memo), "MJWS_TYPING_MEMO": memo}
+        run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
+        assert run.returncode == 0, run.stderr
+        out.append(run.stdout.split())
+    assert out[0][0] == out[1][0]
+    assert int(out[0][1]) > 100 and int(out[1][1]) == 0

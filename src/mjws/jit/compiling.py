@@ -1,9 +1,10 @@
 """Compiling a kernel: at mjws's optimisation level, and once across processes.
 
-* Level: kernels compile at LLVM ``-O2`` (:data:`KERNEL_OPT`), not numba's default ``-O3``: the same speed on the
-  kernels benchmarked (``ws``, ``fk``, the dexterity map), the same bits (``tests/jit/test_compile_cost.py``
-  compares), and a third less compile time (``benchmarks/compile.py``). Only mjws's compiles are affected
-  (:func:`kernel_opt`); a ``NUMBA_OPT`` of the user's own is kept.
+* Level and typing: kernels compile at LLVM ``-O2`` (:data:`KERNEL_OPT`), not numba's default ``-O3``: the same
+  speed on the kernels benchmarked (``ws``, ``fk``, the dexterity map), the same bits
+  (``tests/jit/test_compile_cost.py`` compares), and a third less compile time (``benchmarks/compile.py``); a call's
+  typing is memoised (:func:`kernel_opt`). Only mjws's compiles are affected; a ``NUMBA_OPT`` of the user's own is
+  kept.
 * Once: of several processes that need the same new kernel (test workers on an empty cache), one compiles, the
   others wait on its lock file and load the entry it wrote (:class:`OneCompile`).
 """
@@ -26,26 +27,89 @@ KERNEL_OPT = 2
 
 @contextlib.contextmanager
 def kernel_opt() -> Iterator[None]:
-    """Compiles inside run at :data:`KERNEL_OPT` unless ``NUMBA_OPT`` is set; other numba code keeps its level.
+    """Compiles inside run as mjws compiles its kernels; other numba code is left as it is.
 
-    numba reads its ``config.OPT`` when it builds a module's optimisation passes, so the level is swapped for the
-    duration, under numba's own compiler lock (no other thread compiles meanwhile)."""
-    if os.environ.get("NUMBA_OPT"):
-        yield
-        return
+    Under numba's own compiler lock (no other thread compiles meanwhile), for the duration:
+
+    * the level is :data:`KERNEL_OPT` (numba reads ``config.OPT`` when it builds a module's passes), unless the
+      user set ``NUMBA_OPT``;
+    * the typing of a call (an operator or a function on given argument types) is looked up in a memo before
+      numba tries its templates one by one — numba does that again at every call site and every round of type
+      inference, which was 40 % of a ``ws`` kernel's compile. The key holds the function's type, the typing
+      context, the argument types (literals included) and how many templates the function has (an overload
+      registered later is seen); failures are not kept. The LLVM IR is the same with and without it
+      (``tests/jit/test_compile_cost.py``);
+    * numba's messages of failed template attempts are plain text, not coloured (their colouring cost a second
+      per large kernel; they are dropped when another template matches).
+
+    ``MJWS_TYPING_MEMO=0`` turns the memo off."""
     from numba.core import config
     from numba.core.compiler_lock import global_compiler_lock
 
-    level, old = getattr(config, "_OptLevel", None), getattr(config, "OPT", None)
-    if level is None or not isinstance(old, int):  # another numba: its default
+    with global_compiler_lock, contextlib.ExitStack() as stack:
+        level, old = getattr(config, "_OptLevel", None), getattr(config, "OPT", None)
+        if level is not None and isinstance(old, int) and not os.environ.get("NUMBA_OPT"):
+            setattr(config, "OPT", level(KERNEL_OPT))  # noqa: B010 (numba's config attributes are set at its import)
+            stack.callback(setattr, config, "OPT", old)
+        if os.environ.get("MJWS_TYPING_MEMO", "1") != "0":
+            stack.enter_context(_typing_memo())
+        stack.enter_context(_plain_messages())
+        yield
+
+
+_MEMO: dict[tuple[object, ...], object] = {}
+
+
+@contextlib.contextmanager
+def _typing_memo() -> Iterator[None]:
+    try:
+        from numba.core.types.functions import BaseFunction
+    except ImportError:  # another numba: its own typing
         yield
         return
-    with global_compiler_lock:
-        setattr(config, "OPT", level(KERNEL_OPT))  # noqa: B010 (numba's config attributes are set at its import)
+    real = BaseFunction.get_call_type
+
+    def get_call_type(self, context, args, kws):
         try:
-            yield
-        finally:
-            setattr(config, "OPT", old)  # noqa: B010
+            key = (self, context, len(self.templates), tuple(args), tuple(sorted(kws.items())))
+            sig = _MEMO.get(key)
+        except TypeError:  # an unhashable argument type: numba's way
+            return real(self, context, args, kws)
+        if sig is None:
+            sig = real(self, context, args, kws)  # raises when nothing matches: not kept
+            if sig is not None:
+                _MEMO[key] = sig
+        return sig
+
+    BaseFunction.get_call_type = get_call_type  # type: ignore[method-assign]
+    try:
+        yield
+    finally:
+        BaseFunction.get_call_type = real  # type: ignore[method-assign]
+
+
+class _Plain:
+    """numba's colour scheme interface, returning the text as it is."""
+
+    def code(self, msg: str) -> str:
+        return msg
+
+    errmsg = filename = indicate = highlight = reset = code
+
+
+@contextlib.contextmanager
+def _plain_messages() -> Iterator[None]:
+    from numba.core import errors
+
+    if not hasattr(errors, "_termcolor_inst"):
+        yield
+        return
+    old = errors._termcolor_inst
+    errors._termcolor_inst = _Plain()
+    try:
+        yield
+    finally:
+        errors._termcolor_inst = old
 
 
 class OneCompile:
