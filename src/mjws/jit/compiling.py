@@ -99,17 +99,25 @@ class _Plain:
 
 @contextlib.contextmanager
 def _plain_messages() -> Iterator[None]:
-    from numba.core import errors
+    """numba's colour scheme swapped for :class:`_Plain` where numba keeps it: the instance ``termcolor()`` returns,
+    and the copies some of its modules took at import."""
+    import importlib
 
-    if not hasattr(errors, "_termcolor_inst"):
-        yield
-        return
-    old = errors._termcolor_inst
-    errors._termcolor_inst = _Plain()
+    plain, undo = _Plain(), []
+    for name, attr in (("numba.core.errors", "_termcolor_inst"), ("numba.core.typing.typeof", "_termcolor"),
+                       ("numba.core.typeinfer", "_termcolor"), ("numba.core.ir", "_termcolor")):  # fmt: skip
+        try:
+            module = importlib.import_module(name)
+        except ImportError:
+            continue
+        if hasattr(module, attr):
+            undo.append((module, attr, getattr(module, attr)))
+            setattr(module, attr, plain)
     try:
         yield
     finally:
-        errors._termcolor_inst = old
+        for module, attr, old in undo:
+            setattr(module, attr, old)
 
 
 class OneCompile:
