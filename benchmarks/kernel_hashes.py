@@ -7,6 +7,7 @@ Nothing is compiled; the generators are called directly, so it runs in seconds.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib
 
@@ -36,6 +37,9 @@ def main() -> None:
         for frame in [None, *range(robot.dof + 1)]:
             sources[f"fk/{frame}"] = fk_source(robot, frame)
             sources[f"jac/{frame}"] = jacobian_source(robot, frame)
+        for kind in ("fk_frames_source", "jacobian_frames_source"):  # 0.3.1 on: one kernel for every frame
+            with contextlib.suppress(ImportError):
+                sources[kind] = _find(f"mjws.jit.kernels.{kind}")(robot)
         sources["cc"] = crosscheck_source(robot)
         sweep = robot.free[0]
         for frame in (None, robot.dof):

@@ -16,7 +16,7 @@ from numba.core import codegen, config
 import mjws
 from helpers import PART, shell
 from mjws.jit import compiling, runtime
-from mjws.jit.kernels import fk_source
+from mjws.jit.kernels import fk_source, jacobian_source
 from mjws.workspace import sampler as sampler_mod
 from mjws.workspace.kernel import METHODS, workspace_source
 
@@ -150,3 +150,22 @@ def test_the_typing_memo_changes_no_instruction(tmp_path) -> None:
         out.append(run.stdout.split())
     assert out[0][0] == out[1][0]
     assert int(out[0][1]) > 100 and int(out[1][1]) == 0
+
+
+@pytest.mark.parametrize("name", ["wam7", "gen3"])
+def test_the_jacobian_frames_kernel_agrees_with_each_frames_own_kernel(name: str) -> None:
+    """``Robot.jacobian(q, frame=k)`` likewise runs one kernel for every frame on the way. Against the kernel made
+    for that frame alone: within 1e-15 (entries up to ~1.3 m per rad; measured at most 4.4e-16 on wam7, gen3, ur5e and
+    panda, the FMAs LLVM fuses differing), most entries equal, and the columns of the joints from the frame on zero."""
+    robot = mjws.load_robot(name)
+    q = np.random.default_rng(2).uniform(robot.limits[:, 0], robot.limits[:, 1], (2000, robot.dof))
+    for frame in (0, 2, robot.n_joints // 2, robot.n_joints):
+        alone = runtime.kernel_module(jacobian_source(robot, frame)).jac
+        want = np.zeros((len(q), 6, robot.dof))
+        alone(q.reshape(-1), want.reshape(-1), 0, len(q))
+        got = robot.jacobian(q, frame=frame)
+        assert np.abs(got - want).max() <= 1e-15, frame
+        assert np.mean(got == want) > 0.7, frame
+        after = [k for k, row in enumerate(robot.free) if row >= frame]
+        assert not got[:, :, after].any()
+        assert frame == 0 or np.abs(got).max() > 0.1

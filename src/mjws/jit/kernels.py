@@ -2,7 +2,8 @@
 
 * ``fk`` (:func:`fk_source`): poses ``(N, 4, 4)`` from configurations, structure-of-arrays blocks; the DH frames
   on the way all come from one kernel (:func:`fk_frames_source`), so a table compiles two ``fk`` kernels at most;
-* ``jac`` (:func:`jacobian_source`): the geometric Jacobian ``(N, 6, dof)``;
+* ``jac`` (:func:`jacobian_source`): the geometric Jacobian ``(N, 6, dof)``; likewise one kernel for every frame on
+  the way (:func:`jacobian_frames_source`);
 * ``cc`` (:func:`crosscheck_source`): MuJoCo's site poses against the chain, the largest
   error per configuration, no pose stored;
 * ``ws`` (:mod:`mjws.workspace.kernel`): the fused workspace sampler.
@@ -38,6 +39,7 @@ __all__ = [
     "header",
     "indent",
     "jacobian_compiled",
+    "jacobian_frames_source",
     "jacobian_lines",
     "jacobian_source",
 ]
@@ -131,13 +133,19 @@ def _fk_module(robot: Robot, signature: str, code: ChainCode, poses: list[list[l
 
 
 def jacobian_lines(
-    robot: Robot, code: ChainCode, point: list[str], entry: Callable[[int], str], linear_scale: str | None = None
+    robot: Robot,
+    code: ChainCode,
+    point: list[str],
+    entry: Callable[[int], str],
+    linear_scale: str | None = None,
+    until: str | None = None,
 ) -> list[str]:
     """Source lines writing the geometric Jacobian ``(6, dof)`` of the point ``point`` (three names) into
     ``entry(r·dof + k)`` (row r, column k): linear rows (times ``linear_scale`` if given), then angular.
 
     Column k (moving joint k, axis ``z`` through ``o`` from ``code.axes``, direction ``s``): revolute
-    ``(s·z × (p − o), s·z)``, prismatic ``(s·z, 0)``; zero for joints after the chain's end.
+    ``(s·z × (p − o), s·z)``, prismatic ``(s·z, 0)``; zero for joints after the chain's end, and with ``until``
+    (source of a frame number) for joints of rows from ``until`` on.
     """
     dof = robot.dof
     col = {row: k for k, row in enumerate(robot.free)}
@@ -145,17 +153,18 @@ def jacobian_lines(
     out = [f"{entry(i)} = 0.0" for i in range(6 * dof)]
     for row, z, pt in code.axes:
         k, s = col[row], float(robot.joints[row].direction)
-        out += [f"jz{r} = {s!r} * ({z[r].expr()})" for r in range(3)]
+        column = [f"jz{r} = {s!r} * ({z[r].expr()})" for r in range(3)]
         if robot.joints[row].type == "prismatic":
-            out += [f"{entry(r * dof + k)} = jz{r}{scale}" for r in range(3)]
-            continue
-        out += [f"jd{r} = {point[r]} - ({pt[r].expr()})" for r in range(3)]
-        out += [
-            f"{entry(k)} = (jz1 * jd2 - jz2 * jd1){scale}",
-            f"{entry(dof + k)} = (jz2 * jd0 - jz0 * jd2){scale}",
-            f"{entry(2 * dof + k)} = (jz0 * jd1 - jz1 * jd0){scale}",
-        ]
-        out += [f"{entry((3 + r) * dof + k)} = jz{r}" for r in range(3)]
+            column += [f"{entry(r * dof + k)} = jz{r}{scale}" for r in range(3)]
+        else:
+            column += [f"jd{r} = {point[r]} - ({pt[r].expr()})" for r in range(3)]
+            column += [
+                f"{entry(k)} = (jz1 * jd2 - jz2 * jd1){scale}",
+                f"{entry(dof + k)} = (jz2 * jd0 - jz0 * jd2){scale}",
+                f"{entry(2 * dof + k)} = (jz0 * jd1 - jz1 * jd0){scale}",
+            ]
+            column += [f"{entry((3 + r) * dof + k)} = jz{r}" for r in range(3)]
+        out += [f"if {row} < {until}:", *indent(column, 4)] if until else column
     return out
 
 
@@ -183,14 +192,42 @@ def jacobian_source(robot: Robot, frame: int | None) -> str:
     return "\n".join(lines) + "\n"
 
 
+def jacobian_frames_source(robot: Robot, frame: int | None = None) -> str:
+    """Source of ``jac(q, out, start, stop, frame)``: :func:`jacobian_source` of DH frame ``frame`` (``0 … n_joints``,
+    a runtime argument), one kernel for every frame on the way: the whole chain, the frame's origin picked, the
+    columns of the joints before it (the others zero). Agrees with the kernel of that frame alone to an ulp
+    (``tests/jit/test_compile_cost.py``)."""
+    del frame  # every frame
+    dof = robot.dof
+    code = chain_code(robot, None, [f"x{k}" for k in range(dof)])
+    body = [f"x{k} = q[i * {dof} + {k}]" for k in range(dof)] + code.lines
+    for f, M in enumerate(code.frames):
+        body += [f"{'if' if f == 0 else 'elif'} frame == {f}:", *[f"    p{r} = {M[r][3].expr()}" for r in range(3)]]
+    body += ["else:", *[f"    p{r} = 0.0" for r in range(3)]]
+    body += jacobian_lines(robot, code, [f"p{r}" for r in range(3)], lambda i: f"out[o + {i}]", until="frame")
+    lines = [
+        *header(),
+        "@numba.njit(nogil=True, cache=True, fastmath={'contract'}, boundscheck=False)",
+        "def jac(q, out, start, stop, frame):",
+        "    for i in range(start, stop):",
+        f"        o = i * {6 * dof}",
+        *indent(body, 8),
+    ]
+    return "\n".join(lines) + "\n"
+
+
 def jacobian_compiled(robot: Robot, q: ArrayF, frame: int | None) -> ArrayF:
     """``(N, dof)`` → ``(N, 6, dof)`` through the table's compiled Jacobian kernel."""
     qc = np.ascontiguousarray(q, dtype=np.float64)
     out = np.zeros((qc.shape[0], 6, robot.dof))
     if qc.shape[0]:
-        kernel = robot_kernel(robot, "jac", frame, jacobian_source)
         qf, of = qc.reshape(-1), out.reshape(-1)
-        run_chunks(lambda a, b: kernel(qf, of, a, b), qc.shape[0], align=1)
+        if frame is None:
+            kernel = robot_kernel(robot, "jac", None, jacobian_source)
+            run_chunks(lambda a, b: kernel(qf, of, a, b), qc.shape[0], align=1)
+        else:  # a DH frame on the way: the one kernel of them all
+            frames = robot_kernel(robot, "jac_frames", None, jacobian_frames_source, attr="jac")
+            run_chunks(lambda a, b: frames(qf, of, a, b, frame), qc.shape[0], align=1)
     return out
 
 
