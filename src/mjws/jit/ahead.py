@@ -1,8 +1,8 @@
 """Compiling ahead: kernels that a run needs later are compiled in a child process while this one works.
 
 numba compiles one function at a time in a process (a global lock), and a new arm's first workspace run
-compiles three kernels one after another: the uniform and refinement samplers, then ``fk`` for the plotted
-points (8.9, 6.9 and 1.6 s for the UR5e on the project's 2-core machine, ``benchmarks/compile.py``).
+compiles two kernels one after another: the workspace sampler (every draw), then ``fk`` for the plotted points
+(``benchmarks/compile.py`` times each).
 :func:`compile_ahead` queues a later one for a child process (``python -c``, no ``multiprocessing``: the
 caller's ``__main__`` is never imported again; the queue's children run one at a time, so with this process
 two compiles run at once). The child compiles for the argument types given and numba writes its disk cache

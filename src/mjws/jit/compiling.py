@@ -17,9 +17,10 @@ import threading
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
+from mjws.jit import diskcache
+
 __all__ = ["KERNEL_OPT", "OneCompile", "kernel_opt"]
 
-_NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
 #: LLVM's optimisation level of mjws's kernels (numba's default is 3): the same machine code speed on the kernels
 #: benchmarked (ws, fk, the dexterity map), the same bits (compared), and a shorter compile.
 KERNEL_OPT = 2
@@ -146,7 +147,7 @@ class OneCompile:
             try:
                 import fcntl
 
-                fd = os.open(self.lock, os.O_RDWR | os.O_CREAT | _NOFOLLOW, 0o600)
+                fd = os.open(self.lock, os.O_RDWR | os.O_CREAT | diskcache.NOFOLLOW, 0o600)
             except (ImportError, OSError):  # no locks here (Windows, a read-only cache): compiled unguarded
                 fd = -1
             try:

@@ -23,6 +23,7 @@ from pathlib import Path
 from types import ModuleType
 
 __all__ = [
+    "NOFOLLOW",
     "NotPrivate",
     "check_numba_files",
     "file_problem",
@@ -33,7 +34,8 @@ __all__ = [
 ]
 
 _UID: int | None = os.getuid() if hasattr(os, "getuid") else None  # None: no owners to compare (Windows)
-_NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
+#: ``os.O_NOFOLLOW`` where the platform has it (a symlink in a cache path is never followed), else 0.
+NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
 _WRITABLE = stat.S_IWGRP | stat.S_IWOTH
 
 
@@ -101,7 +103,7 @@ def make_private(folder: Path) -> Path:
         raise NotPrivate(why)
     real = Path(os.path.realpath(folder))
     probe = real / f".probe-{secrets.token_hex(8)}"
-    fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL | _NOFOLLOW, 0o600)
+    fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL | NOFOLLOW, 0o600)
     os.close(fd)
     os.unlink(probe)
     return real
@@ -161,7 +163,7 @@ def _well_formed(fh: object, count: int) -> None:
 def _entry_problem(path: Path) -> str | None:
     """Why numba must not load ``path`` (another user's file, not a file, damaged), or ``None``."""
     try:
-        fd = os.open(path, os.O_RDONLY | _NOFOLLOW | getattr(os, "O_NONBLOCK", 0))
+        fd = os.open(path, os.O_RDONLY | NOFOLLOW | getattr(os, "O_NONBLOCK", 0))
     except FileNotFoundError:  # gone since the folder was listed (another process's temporary file renamed)
         return None
     except OSError as exc:

@@ -84,9 +84,10 @@ def fk_frames_source(robot: Robot, frame: int | None = None) -> str:
     argument), one kernel for every frame on the way.
 
     The whole chain runs (a frame's pose is a step of it: :attr:`~mjws.jit.codegen.ChainCode.frames`, the same
-    linear forms, so the same bits as :func:`fk_source` of that frame; ``tests/kinematics/test_fk.py`` compares)
-    and every frame's 12 entries go to the scratch, from which the asked one is copied out. Slower per pose than
-    :func:`fk_source`, which serves the tool frame, the one sampling and IK ask for.
+    linear forms as :func:`fk_source` of that frame) and every frame's 12 entries go to the scratch, from which the
+    asked one is copied out. Where a product also feeds a later frame LLVM does not fuse it into an FMA, so an entry
+    may differ from that frame's own kernel by an ulp (``tests/jit/test_compile_cost.py`` compares). Slower per
+    pose than :func:`fk_source`, which serves the tool frame, the one sampling and IK ask for.
     """
     del frame  # every frame
     code = chain_code(robot, None, [f"x{k}" for k in range(robot.dof)])

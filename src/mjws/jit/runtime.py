@@ -55,7 +55,6 @@ __all__ = [
     "run_chunks",
 ]
 
-_NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
 BLOCK = 256  # poses per block of the structure-of-arrays loops; chunk starts are multiples of it
 _lock = threading.Lock()
 _loaded: dict[str, ModuleType] = {}
@@ -193,7 +192,7 @@ def _write_source(folder: Path, path: Path, source: str) -> None:
     if st is not None:
         why = diskcache.file_problem(st)
         if why is None:
-            with contextlib.suppress(OSError), open(os.open(path, os.O_RDONLY | _NOFOLLOW), "rb") as fh:
+            with contextlib.suppress(OSError), open(os.open(path, os.O_RDONLY | diskcache.NOFOLLOW), "rb") as fh:
                 if fh.read(len(data) + 1) == data:
                     return
             _warn(f"kernel cache file {path} did not hold its kernel; rewriting it")
@@ -299,7 +298,7 @@ def robot_kernel(
 
 def module_kernel(source: str, attr: str) -> Callable[..., None]:
     """The function ``attr`` of the module ``source`` (a fixed kernel of mjws's own), compiled once across processes
-    and at :data:`KERNEL_OPT`, as :func:`robot_kernel`'s are."""
+    and at :data:`mjws.jit.compiling.KERNEL_OPT`, as :func:`robot_kernel`'s are."""
     name = _module_name(source)
     with _lock:
         fn = _fixed.get((name, attr))

@@ -158,16 +158,13 @@ class Sampler:
         origin, inv = self.geometry.origin, 1.0 / self.voxel
         sp = self.sweep
 
-        def args(t: int) -> tuple[Any, ...]:
-            a, b = spans[t]
-            return (key, self.shifts, seed_arr, nseeds, self.sig, a, b, self.lo, self.span, origin, inv,
-                    nx, ny, nz, self.grids[t], sparse, self.center, stats[t], cap_v[t], cap_q[t], capmax,
-                    marks[t], np.uint32(self.call_id), sp.axis, sp.c2, sp.n1, sp.n2, sp.o1, sp.o2,
-                    float(sp.direction), *(self.cells[t][k] for k in _ARRAYS), mid)  # fmt: skip
-
         def work(t: int) -> None:
-            if spans[t][1] > spans[t][0]:
-                kernel(*args(t))
+            a, b = spans[t]
+            if b > a:
+                kernel(key, self.shifts, seed_arr, nseeds, self.sig, a, b, self.lo, self.span, origin, inv,
+                       nx, ny, nz, self.grids[t], sparse, self.center, stats[t], cap_v[t], cap_q[t], capmax,
+                       marks[t], np.uint32(self.call_id), sp.axis, sp.c2, sp.n1, sp.n2, sp.o1, sp.o2,
+                       float(sp.direction), *(self.cells[t][k] for k in _ARRAYS), mid)  # fmt: skip
 
         def work_range(a: int, b: int) -> None:
             for t in range(a, b):
