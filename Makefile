@@ -31,7 +31,7 @@ test: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks examples tools
 	$(BIN)/ruff format --check src tests benchmarks examples tools
 	$(BIN)/mypy
-	$(BIN)/python -m pytest -q -n $(TEST_WORKERS)
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup
 	$(MAKE) --no-print-directory docs
 
 # The documentation site (docs/, mkdocs.yml) into site/; any warning (a broken link, an unreadable docstring,
@@ -45,7 +45,7 @@ test-fast: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks examples tools
 	$(BIN)/ruff format --check src tests benchmarks examples tools
 	$(BIN)/mypy
-	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) -m "not slow and not heavy"
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup -m "not slow and not heavy"
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/fk.py

@@ -28,10 +28,21 @@ _HEAVY = {
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """Marks the tests named in ``heavy.txt`` ``heavy`` (``make test-fast`` leaves them out)."""
+    """Marks the tests named in ``heavy.txt`` ``heavy`` (``make test-fast`` leaves them out), and puts the tests
+    that share a module- or session-scoped fixture of this suite (a comparison, a study, a cluster, a browser)
+    in one ``xdist_group``: with ``--dist loadgroup`` (the Makefile) they run on one worker, which makes the
+    fixture once, not once per worker."""
     for item in items:
         if item.nodeid.split("[")[0] in _HEAVY:
             item.add_marker(pytest.mark.heavy)
+        info = getattr(item, "_fixtureinfo", None)
+        shared = sorted(
+            f"{defs[-1].baseid}::{name}"
+            for name, defs in (info.name2fixturedefs.items() if info is not None else ())
+            if defs and defs[-1].scope in ("module", "session") and defs[-1].baseid  # pytest's own have none
+        )
+        if shared:
+            item.add_marker(pytest.mark.xdist_group(shared[0]))
 
 
 @pytest.fixture

@@ -11,6 +11,7 @@ import pytest
 import mjws
 from helpers import CASES, random_q
 from mjws.workspace.bounds import INNER_REACH_VOXELS, missing_volume
+from mjws.workspace.envelope import envelope_meshes
 
 
 def _inside(env: mjws.Envelope, points: np.ndarray) -> np.ndarray:
@@ -67,6 +68,31 @@ def test_inner_is_inside_the_exact_set() -> None:
     r_out = np.linalg.norm(outer.vertices, axis=1)
     assert not ((r_out > 0.3 + 1e-9) & (r_out < 0.8 - 1e-9)).any()
     assert outer.margin_m >= 0.0 and math.isfinite(outer.margin_m)
+
+
+def test_envelopes_made_together_are_those_made_alone(monkeypatch) -> None:
+    """``envelope_meshes`` (the study's: the best surface made once for the best and outer bounds) gives each
+    bound the very mesh ``envelope_mesh`` gives it alone, with the best surface's neighbour queries on one
+    thread or two; a bound it cannot make is left out, where alone it is an error."""
+    robot, _, _ = CASES["partial shell"]
+    ws = mjws.sample_workspace(robot, 500_000, voxel=0.04)
+    together = envelope_meshes(ws)
+    assert list(together) == ["best", "outer", "inner"]
+    for threads in ("1", "2"):
+        monkeypatch.setenv("MJWS_NUM_THREADS", threads)
+        for bound, env in together.items():
+            alone = ws.envelope(bound)
+            assert np.array_equal(alone.vertices, env.vertices) and np.array_equal(alone.faces, env.faces), bound
+            assert (alone.volume_m3, alone.margin_m) == (env.volume_m3, env.margin_m)
+    # The UR5e's cover of 2^15 samples at 4 cm is nowhere deep enough for an inner bound.
+    thin = mjws.sample_workspace(mjws.load_robot("ur5e"), 1 << 15, voxel=0.04)
+    made = envelope_meshes(thin)
+    assert list(made) == ["best", "outer"]
+    with pytest.raises(mjws.errors.ArgumentError, match="no inner bound"):
+        envelope_meshes(thin, ("inner",), skip_failed=False)
+    with pytest.raises(mjws.errors.ArgumentError, match="no inner bound"):
+        thin.envelope("inner")
+    assert np.array_equal(made["outer"].vertices, thin.envelope("outer").vertices)
 
 
 @pytest.mark.slow

@@ -20,7 +20,6 @@ folder or report that holds what mjws did not write is refused unless ``force``
 
 from __future__ import annotations
 
-import contextlib
 import errno
 import shutil
 import sys
@@ -58,7 +57,7 @@ from mjws.study.claims import CLAIMS, PAPER_FRAME
 from mjws.study.html import check_html, write_study_html
 from mjws.study.report import format_report
 from mjws.workspace.arm import FIRST, arm_envelope
-from mjws.workspace.envelope import Envelope, bound_volumes
+from mjws.workspace.envelope import Envelope, bound_volumes, envelope_meshes
 from mjws.workspace.result import Workspace
 from mjws.workspace.sampling import sample_workspace
 
@@ -212,18 +211,10 @@ ARM_VOXEL_FACTOR = 2.0
 ARM_CONFIGS = 1 << 17  # the most configurations the arm's swept volume draws
 
 
-def _bounds(robot: Robot, ws: Workspace, best: Envelope, seed: int, samples: int | None) -> dict[str, Envelope]:
-    """The best, outer and inner envelopes and the arm's (its configurations: the study's ``samples`` where given,
-    4096 to 2^17). A bound that cannot be made is left out (None in the metrics, "none" in the report): inner where
-    the workspace is nowhere a voxel deep, outer where a run far from converged estimates a margin too large to
-    hold in memory."""
-    out = {"best": best}
-    for bound in ("outer", "inner"):
-        with contextlib.suppress(ArgumentError):
-            out[bound] = ws.envelope(bound)
+def _arm(robot: Robot, ws: Workspace, seed: int, samples: int | None) -> Envelope:
+    """The whole arm's swept volume (its configurations: the study's ``samples`` where given, 4096 to 2^17)."""
     configs = ARM_CONFIGS if samples is None else min(ARM_CONFIGS, max(FIRST, samples))
-    out["arm"] = arm_envelope(robot, seed=seed, voxel=ARM_VOXEL_FACTOR * ws.voxel_m, max_configs=configs)
-    return out
+    return arm_envelope(robot, seed=seed, voxel=ARM_VOXEL_FACTOR * ws.voxel_m, max_configs=configs)
 
 
 def _run_robot(
@@ -260,13 +251,17 @@ def _run_robot(
         paper_ws = sample_workspace(robot, samples, seed=seed, frame=PAPER_FRAME[robot.name])
         files.append(plot_frame_comparison(robot, ws, paper_ws, folder / "paper_frame.png"))
     env: Envelope | None = None
+    bounds: dict[str, Envelope] = {}
     try:
-        env = ws.envelope()
+        # The best, outer and inner envelopes (the best surface made once) and the arm's. A bound that cannot be
+        # made is left out (None in the metrics, "none" in the report): inner where the workspace is nowhere a
+        # voxel deep, outer where a run far from converged estimates a margin too large to hold in memory.
+        bounds = envelope_meshes(ws)
+        env = bounds["best"]
     except ArgumentError as exc:  # a workspace too thin (or too sparsely sampled) to have a solid envelope
         warn(f"{exc} (no envelope.stl or data sheet; the renders show the sampled points)")
-    bounds: dict[str, Envelope] = {}
     if env is not None:
-        bounds = _bounds(robot, ws, env, seed, samples)
+        bounds["arm"] = _arm(robot, ws, seed, samples)
         files += [e.save(folder / f"envelope{'' if b == 'best' else '_' + b}.stl") for b, e in bounds.items()]
         files += draw_datasheet(robot, ws, folder, env, bounds["arm"])
     times["plots"] = time.perf_counter() - t

@@ -19,6 +19,7 @@ consistently wound, outward normals, its Euler number (2 per sphere-like shell, 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
@@ -44,13 +45,14 @@ __all__ = [
     "bound_volumes",
     "check_mesh_path",
     "envelope_mesh",
+    "envelope_meshes",
     "mesh_envelope",
 ]
 
 FORMATS = (".stl", ".ply", ".obj", ".glb")
-#: The bounds an envelope can be (see the module doc).
-BOUNDS = ("best", "outer", "inner")
 Bound = Literal["best", "outer", "inner"]
+#: The bounds an envelope can be (see the module doc).
+BOUNDS: tuple[Bound, ...] = ("best", "outer", "inner")
 
 
 @dataclass(frozen=True, eq=False)
@@ -217,34 +219,72 @@ def envelope_mesh(
         boundary_samples: Samples of the workspace's uniform stream the best surface is moved onto
             (0: none; also when the workspace does not carry its robot).
     """
-    from mjws.workspace import bounds, surface
-
     if bound not in BOUNDS:
         raise ArgumentError(f"bound must be one of {', '.join(BOUNDS)}, got {bound!r}")
+    return envelope_meshes(ws, (bound,), sigma=sigma, min_component=min_component, inset=inset,
+                           boundary_samples=boundary_samples, skip_failed=False)[bound]  # fmt: skip
+
+
+def envelope_meshes(
+    ws: Workspace,
+    bounds: Sequence[Bound] = BOUNDS,
+    *,
+    sigma: float = 0.7,
+    min_component: float = 1e-3,
+    inset: float = 0.25,
+    boundary_samples: int = 1 << 21,
+    skip_failed: bool = True,
+) -> dict[str, Envelope]:
+    """Several envelopes of one workspace (:func:`envelope_mesh`, the same arguments), each the mesh that
+    :func:`envelope_mesh` gives, made in one go: the best surface, which the best bound is and whose area
+    sizes the outer bound's margin, is made once for them (the inner bound needs none).
+
+    ``skip_failed``: a bound other than the best that cannot be made (:class:`~mjws.errors.ArgumentError`:
+    no part of the workspace a voxel deep for the inner one, a margin too large to hold for the outer one)
+    is left out of the result; without it, or for the best one, the error is raised."""
+    from mjws.workspace import bounds as bounding
+    from mjws.workspace import surface
+
+    for bound in bounds:
+        if bound not in BOUNDS:
+            raise ArgumentError(f"bound must be one of {', '.join(BOUNDS)}, got {bound!r}")
     if not (ws.grid > 0).any():
         raise ArgumentError(f"{ws.robot}: the workspace is empty (no voxel reached): no envelope")
-    mesh, shells = surface.best_surface(ws, sigma, min_component, inset)
-    level = surface.iso_level(sigma)
     h = ws.voxel_m
-    if bound == "best":
-        moved = 0.0
-        if boundary_samples > 0 and ws.model is not None:
-            points = surface.boundary_points(ws, ws.model, boundary_samples)
-            mesh, moved = surface.project_on_samples(mesh, points, ws.voxel_m)
-        return mesh_envelope(ws.robot, mesh, shells, h, sigma=sigma, level=level, bound="best", moved_share=moved,
-                             guarantee="best estimate of the boundary (no bound)")  # fmt: skip
-    if bound == "outer":  # the margin spreads the missing volume over the best surface (not yet moved: the same area)
-        margin = bounds.outer_margin(ws, float(mesh.area))
-        out = bounds.bound_surface(ws.grid, np.asarray(ws.grid_origin_m), h, "outer", margin)
-        what = f"contains every sampled point grown by {margin:.4g} m (the unsampled boundary's estimate)"
-    else:
-        margin = 0.0
-        out = bounds.bound_surface(ws.grid, np.asarray(ws.grid_origin_m), h, "inner")
-        what = (f"at least {bounds.INNER_DEPTH_VOXELS:g} voxel deep in the voxel cover: every point within "
-                f"{math.sqrt(3.0) * h:.4g} m of a sampled point, 99.9 % reached within "
-                f"{bounds.INNER_REACH_VOXELS * h:.4g} m (measured)")  # fmt: skip
-    out, shells = surface.clean_shells(out, min_component)
-    return mesh_envelope(ws.robot, out, shells, h, bound=bound, margin_m=margin, guarantee=what)
+    best: tuple[trimesh.Trimesh, int] | None = None
+    if "best" in bounds or "outer" in bounds:
+        best = surface.best_surface(ws, sigma, min_component, inset)
+    out: dict[str, Envelope] = {}
+    for bound in bounds:
+        try:
+            if bound == "best":
+                assert best is not None
+                mesh, shells = best
+                moved = 0.0
+                if boundary_samples > 0 and ws.model is not None:
+                    points = surface.boundary_points(ws, ws.model, boundary_samples)
+                    mesh, moved = surface.project_on_samples(mesh, points, ws.voxel_m)
+                out[bound] = mesh_envelope(ws.robot, mesh, shells, h, sigma=sigma, level=surface.iso_level(sigma),
+                                           bound="best", moved_share=moved,
+                                           guarantee="best estimate of the boundary (no bound)")  # fmt: skip
+                continue
+            if bound == "outer":  # the margin spreads the missing volume over the best surface (not moved: its area)
+                assert best is not None
+                margin = bounding.outer_margin(ws, float(best[0].area))
+                mesh = bounding.bound_surface(ws.grid, np.asarray(ws.grid_origin_m), h, "outer", margin)
+                what = f"contains every sampled point grown by {margin:.4g} m (the unsampled boundary's estimate)"
+            else:
+                margin = 0.0
+                mesh = bounding.bound_surface(ws.grid, np.asarray(ws.grid_origin_m), h, "inner")
+                what = (f"at least {bounding.INNER_DEPTH_VOXELS:g} voxel deep in the voxel cover: every point within "
+                        f"{math.sqrt(3.0) * h:.4g} m of a sampled point, 99.9 % reached within "
+                        f"{bounding.INNER_REACH_VOXELS * h:.4g} m (measured)")  # fmt: skip
+            mesh, shells = surface.clean_shells(mesh, min_component)
+            out[bound] = mesh_envelope(ws.robot, mesh, shells, h, bound=bound, margin_m=margin, guarantee=what)
+        except ArgumentError:
+            if bound == "best" or not skip_failed:
+                raise
+    return out
 
 
 def bound_volumes(

@@ -136,6 +136,8 @@ def project_on_samples(mesh: trimesh.Trimesh, points: ArrayF, voxel: float) -> t
     import trimesh
     from scipy.spatial import cKDTree
 
+    from mjws.jit.runtime import num_threads
+
     if len(points) < NEIGHBOURS:
         return mesh, 0.0
     tree = cKDTree(points)
@@ -144,7 +146,8 @@ def project_on_samples(mesh: trimesh.Trimesh, points: ArrayF, voxel: float) -> t
     for _ in range(PASSES):
         v = np.asarray(mesh.vertices)
         n = np.asarray(mesh.vertex_normals)
-        d, i = tree.query(v + 0.5 * h * n, k=NEIGHBOURS, distance_upper_bound=1.5 * h)
+        # over mjws's threads (MJWS_NUM_THREADS): each vertex's query is its own, so the same at any count
+        d, i = tree.query(v + 0.5 * h * n, k=NEIGHBOURS, distance_upper_bound=1.5 * h, workers=num_threads())
         found = np.isfinite(d)
         rel = points[np.where(found, i, 0)] - v[:, None, :]
         along = np.einsum("vkj,vj->vk", rel, n)
