@@ -128,10 +128,12 @@ def test_a_damaged_kernel_cache_is_repaired(tmp_path) -> None:
     }
     for what, hurt in damage.items():
         pycache = cache / "__pycache__"
+        # The smallest: the fk kernel's (a second or so to compile again, where the workspace kernel's takes ten);
+        # the repair is the same for every kernel.
         if "module" in what:
-            victim = sorted(cache.glob("mjws_kernel_*.py"))[0]
+            victim = min(cache.glob("mjws_kernel_*.py"), key=lambda p: p.stat().st_size)
         else:
-            victim = sorted(pycache.glob("*.nbi" if "index" in what else "*.nbc"))[0]
+            victim = min(pycache.glob("*.nbi" if "index" in what else "*.nbc"), key=lambda p: p.stat().st_size)
         hurt(victim)
         run = _run(cache, *argv)
         assert run.returncode == 0, (what, run.stderr)
