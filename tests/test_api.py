@@ -16,6 +16,31 @@ def test_all_names_resolve() -> None:
         assert hasattr(mjws, name), name
 
 
+def test_names_are_imported_on_first_use() -> None:
+    """``import mjws`` leaves the heavy packages unimported (fresh process); each name handed out lazily is the very
+    object of its home module, ``dir`` lists them, and a name mjws does not have is an AttributeError. A
+    ``mjws workspace`` run imports no matplotlib, trimesh or scikit-image either."""
+    import importlib
+
+    code = (
+        "import sys, mjws\nheavy = ('matplotlib', 'trimesh', 'skimage', 'mjws.comparison', 'mjws.study')\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] in heavy or m in heavy))"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0 and run.stdout.strip() == "[]", run.stdout + run.stderr
+    for name, home in mjws._HOME.items():
+        assert name in mjws.__all__ and name in dir(mjws)
+        assert getattr(mjws, name) is getattr(importlib.import_module(home), name), name
+    with pytest.raises(AttributeError, match="no attribute 'sample_workspaces'"):
+        _ = mjws.sample_workspaces  # type: ignore[attr-defined]
+    code = (
+        "import sys\nfrom mjws.cli.app import main\nassert main(['workspace', 'ur5e', '--samples', '1000', "
+        "'--json']) == 0\nprint([m for m in ('matplotlib', 'trimesh', 'skimage') if m in sys.modules])"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0 and run.stdout.strip().endswith("[]"), run.stdout[-300:] + run.stderr
+
+
 def test_contract_functions() -> None:
     assert {"smokie", "wam7", "wam6", "ur5e"} <= set(mjws.list_robots())
     robot = mjws.load_robot("wam7")

@@ -19,29 +19,75 @@ The packages, lowest first (each imports only from those before it):
 Everything a user needs is handed out here; the old module paths of 0.1 still import (:mod:`mjws._compat`).
 """
 
+from typing import TYPE_CHECKING, Any
+
 from mjws import (
     _compat,
     _gl,  # noqa: F401  (first: picks MuJoCo's GL backend before mujoco is imported)
 )
 from mjws._version import __version__
-from mjws.comparison import Comparison, compare
-from mjws.dexterity import DexterityMap, IKResult, dexterity_map, solve_ik
 from mjws.errors import ArgumentError, ArgumentTypeError, CheckError, MjwsError, RenderError, SpecError
-from mjws.formats import (
-    CrosscheckReport,
-    build_mjcf,
-    build_scene,
-    build_urdf,
-    compile_model,
-    load_robot,
-    mjcf,
-    write_model_folder,
-)
-from mjws.formats.crosscheck import crosscheck
-from mjws.kinematics import Joint, LinkDynamics, Robot
-from mjws.placement import Cell, Placement, Tasks, load_cell, load_tasks, place_base
-from mjws.spec import list_robots, parse_spec, spec_toml
-from mjws.workspace import Envelope, Workspace, sample_workspace
+
+if TYPE_CHECKING:
+    from mjws.comparison import Comparison, compare
+    from mjws.dexterity import DexterityMap, IKResult, dexterity_map, solve_ik
+    from mjws.formats import (
+        CrosscheckReport,
+        build_mjcf,
+        build_scene,
+        build_urdf,
+        compile_model,
+        load_robot,
+        mjcf,
+        write_model_folder,
+    )
+    from mjws.formats.crosscheck import crosscheck
+    from mjws.kinematics import Joint, LinkDynamics, Robot
+    from mjws.placement import Cell, Placement, Tasks, load_cell, load_tasks, place_base
+    from mjws.spec import list_robots, parse_spec, spec_toml
+    from mjws.workspace import Envelope, Workspace, sample_workspace
+
+# Where each name handed out here lives. They are imported on first use (PEP 562), so that ``import mjws`` (0.4 s,
+# against 1.9 s when everything was imported here) and a command that needs little (``mjws workspace``: no
+# matplotlib, trimesh or scikit-image) start fast; ``tests/test_api.py`` checks that each name resolves.
+_HOME = {
+    **dict.fromkeys(("Comparison", "compare"), "mjws.comparison"),
+    **dict.fromkeys(("DexterityMap", "IKResult", "dexterity_map", "solve_ik"), "mjws.dexterity"),
+    **dict.fromkeys(
+        (
+            "CrosscheckReport",
+            "build_mjcf",
+            "build_scene",
+            "build_urdf",
+            "compile_model",
+            "load_robot",
+            "mjcf",
+            "write_model_folder",
+        ),
+        "mjws.formats",
+    ),
+    "crosscheck": "mjws.formats.crosscheck",
+    **dict.fromkeys(("Joint", "LinkDynamics", "Robot"), "mjws.kinematics"),
+    **dict.fromkeys(("Cell", "Placement", "Tasks", "load_cell", "load_tasks", "place_base"), "mjws.placement"),
+    **dict.fromkeys(("list_robots", "parse_spec", "spec_toml"), "mjws.spec"),
+    **dict.fromkeys(("Envelope", "Workspace", "sample_workspace"), "mjws.workspace"),
+}
+
+
+def __getattr__(name: str) -> Any:
+    home = _HOME.get(name)
+    if home is None:
+        raise AttributeError(f"module 'mjws' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(home), name)
+    globals()[name] = value  # once: later lookups find it here
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_HOME))
+
 
 _compat.install()
 
