@@ -163,7 +163,8 @@ def test_broken_gl_says_so_in_one_line_and_writes_the_plots(tmp_path) -> None:
     out = tmp_path / "out"
     env = dict(os.environ, MUJOCO_GL="bogus")
     proc = subprocess.run(
-        [sys.executable, "-m", "mjws.cli", "study", "wam6", "--samples", "5000", "--out", str(out)],
+        [sys.executable, "-m", "mjws.cli", "study", "wam6", "--samples", "5000", "--dexterity-samples", "200000",
+         "--out", str(out)],
         capture_output=True, text=True, env=env,
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr
@@ -173,7 +174,8 @@ def test_broken_gl_says_so_in_one_line_and_writes_the_plots(tmp_path) -> None:
     for v in PLOTS:
         assert (out / "wam6" / f"{v}.png").is_file()
         assert not (out / "wam6" / f"render_{v}.png").exists()
-    assert (out / "wam6" / "metrics.json").is_file()
+    metrics = json.loads((out / "wam6" / "metrics.json").read_text())
+    assert metrics["samples"] == 5000 and metrics["dexterity"]["samples"] == 200_000  # the map's, as asked
     assert "MuJoCo renders skipped" in (out / "report.md").read_text()
 
 

@@ -188,6 +188,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = add("study", "the whole study: models, cross-checks, workspaces, figures, report")
     p.add_argument("robots", nargs="*", metavar="ROBOT|SPEC", help="default: every bundled robot")
     p.add_argument("--samples", type=_positive_int, default=None, help="workspace samples (default: until converged)")
+    p.add_argument("--dexterity-samples", type=_positive_int, default=None, metavar="N",
+                   help="the dexterity maps' samples (default: until converged)")  # fmt: skip
     p.add_argument("--seed", type=_seed, default=0)
     p.add_argument("--out", default="renders", metavar="DIR", help="output folder (renders/)")
     p.add_argument("--tasks", metavar="TASKS", help="also place each arm for these task poses (as mjws place)")

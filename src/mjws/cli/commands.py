@@ -240,7 +240,7 @@ def cmd_study(args: argparse.Namespace) -> int:
     tasks = load_tasks(args.tasks) if args.tasks is not None else None
     scene = load_cell(args.scene) if args.scene is not None else None  # both checked before any work
     result = run_study(args.robots or None, samples=args.samples, seed=args.seed, out_dir=args.out, tasks=tasks,
-                       scene=scene, z=args.z, force=args.force)  # fmt: skip
+                       scene=scene, z=args.z, force=args.force, dexterity_samples=args.dexterity_samples)  # fmt: skip
     for r in result.robots:
         w, c = r.workspace, r.check
         print(
