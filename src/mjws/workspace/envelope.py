@@ -219,8 +219,6 @@ def envelope_mesh(
         boundary_samples: Samples of the workspace's uniform stream the best surface is moved onto
             (0: none; also when the workspace does not carry its robot).
     """
-    if bound not in BOUNDS:
-        raise ArgumentError(f"bound must be one of {', '.join(BOUNDS)}, got {bound!r}")
     return envelope_meshes(ws, (bound,), sigma=sigma, min_component=min_component, inset=inset,
                            boundary_samples=boundary_samples, skip_failed=False)[bound]  # fmt: skip
 
@@ -256,18 +254,18 @@ def envelope_meshes(
         best = surface.best_surface(ws, sigma, min_component, inset)
     out: dict[str, Envelope] = {}
     for bound in bounds:
+        if bound == "best":  # its error is always raised: no bound is made without the best surface
+            assert best is not None
+            mesh, shells = best
+            moved = 0.0
+            if boundary_samples > 0 and ws.model is not None:
+                points = surface.boundary_points(ws, ws.model, boundary_samples)
+                mesh, moved = surface.project_on_samples(mesh, points, ws.voxel_m)
+            out[bound] = mesh_envelope(ws.robot, mesh, shells, h, sigma=sigma, level=surface.iso_level(sigma),
+                                       bound="best", moved_share=moved,
+                                       guarantee="best estimate of the boundary (no bound)")  # fmt: skip
+            continue
         try:
-            if bound == "best":
-                assert best is not None
-                mesh, shells = best
-                moved = 0.0
-                if boundary_samples > 0 and ws.model is not None:
-                    points = surface.boundary_points(ws, ws.model, boundary_samples)
-                    mesh, moved = surface.project_on_samples(mesh, points, ws.voxel_m)
-                out[bound] = mesh_envelope(ws.robot, mesh, shells, h, sigma=sigma, level=surface.iso_level(sigma),
-                                           bound="best", moved_share=moved,
-                                           guarantee="best estimate of the boundary (no bound)")  # fmt: skip
-                continue
             if bound == "outer":  # the margin spreads the missing volume over the best surface (not moved: its area)
                 assert best is not None
                 margin = bounding.outer_margin(ws, float(best[0].area))
@@ -280,10 +278,11 @@ def envelope_meshes(
                         f"{math.sqrt(3.0) * h:.4g} m of a sampled point, 99.9 % reached within "
                         f"{bounding.INNER_REACH_VOXELS * h:.4g} m (measured)")  # fmt: skip
             mesh, shells = surface.clean_shells(mesh, min_component)
-            out[bound] = mesh_envelope(ws.robot, mesh, shells, h, bound=bound, margin_m=margin, guarantee=what)
         except ArgumentError:
-            if bound == "best" or not skip_failed:
+            if not skip_failed:
                 raise
+            continue
+        out[bound] = mesh_envelope(ws.robot, mesh, shells, h, bound=bound, margin_m=margin, guarantee=what)
     return out
 
 
