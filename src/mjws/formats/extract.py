@@ -288,16 +288,16 @@ def _dynamics(
             parallel_axis = model.body_mass[b] * (r @ r * np.eye(3) - np.outer(r, r))
             inertia += R @ np.diag(model.body_inertia[b]) @ R.T + parallel_axis
         F = frames[k + 1]  # DH frame i rides on link i in both conventions
-        c = F[:3, :3].T @ (com - F[:3, 3])
+        com_i = F[:3, :3].T @ (com - F[:3, 3])
         inertia_local = F[:3, :3].T @ inertia @ F[:3, :3]
         full = inertia_local[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]
         try:
             try:
-                out.append(LinkDynamics(mass=mass, com=tuple(c), inertia=tuple(float(v) for v in full)))  # type: ignore[arg-type]
+                out.append(LinkDynamics(mass=mass, com=tuple(com_i), inertia=tuple(float(v) for v in full)))  # type: ignore[arg-type]
             except SpecError as exc:  # a degenerate compiled inertia: keep the mass and centre of mass
                 if exc.key != "inertia":
                     raise
-                out.append(LinkDynamics(mass=mass, com=tuple(float(v) for v in c)))  # type: ignore[arg-type]
+                out.append(LinkDynamics(mass=mass, com=tuple(float(v) for v in com_i)))  # type: ignore[arg-type]
         except SpecError as exc:
             link = ", ".join(repr(_name(model, _OBJ.mjOBJ_BODY, b, "body")) for b in group)
             raise SpecError(f"joint {lines[k].name!r} moves {link}: {exc.reason}", path=where, joint=k + 1) from None
