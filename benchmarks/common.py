@@ -78,9 +78,13 @@ def table(rows: list[tuple[str, float]], baseline: str) -> str:
     return "\n".join(out)
 
 
-def rerun_with_512_bit_vectors(script: str, args: list[str]) -> None:
-    """Runs ``script`` again in a fresh process with ``MJWS_VECTOR_BITS=512`` (numba reads its CPU features
-    once per process) when this CPU has AVX-512 and this run used the default width."""
+_USER_FEATURES = os.environ.get("NUMBA_CPU_FEATURES")  # before mjws sets it (mjws.jit.vectors)
+
+
+def rerun_with_256_bit_vectors(script: str, args: list[str]) -> None:
+    """Runs ``script`` again in a fresh process with ``MJWS_VECTOR_BITS=256`` (numba reads its CPU features
+    once per process) when this CPU has AVX-512 and this run used the default width (512 bits there), so one
+    run shows both widths."""
     import subprocess
     import sys
 
@@ -88,5 +92,8 @@ def rerun_with_512_bit_vectors(script: str, args: list[str]) -> None:
 
     if os.environ.get("MJWS_VECTOR_BITS") or not llvm.get_host_cpu_features().get("avx512f", False):
         return
-    print("\n# The same with MJWS_VECTOR_BITS=512 (512-bit vectors), a fresh process\n", flush=True)
-    subprocess.run([sys.executable, script, *args], env=dict(os.environ, MJWS_VECTOR_BITS="512"), check=True)
+    print("\n# The same with MJWS_VECTOR_BITS=256 (numba's default on AVX-512 CPUs), a fresh process\n", flush=True)
+    env = dict(os.environ, MJWS_VECTOR_BITS="256")
+    if _USER_FEATURES is None:  # what mjws set for this process's 512 bits, not the user's own
+        env.pop("NUMBA_CPU_FEATURES", None)
+    subprocess.run([sys.executable, script, *args], env=env, check=True)

@@ -16,7 +16,7 @@ import sys
 import time
 
 import numpy as np
-from common import best_of, machine, rerun_with_512_bit_vectors, table
+from common import best_of, machine, rerun_with_256_bit_vectors, table
 from fk import numpy_chain
 
 import mjws
@@ -68,9 +68,9 @@ def main() -> None:
         ("dexterity_map(wam7, 2e7), end to end (with the sector fold)",
          2e7 / best_of(lambda: dexterity_map(wam, 20_000_000), 2)),
     ]  # fmt: skip
-    print(f"# Dexterity map throughput; {machine()}; MJWS_VECTOR_BITS={os.environ.get('MJWS_VECTOR_BITS', '256')}\n")
+    print(f"# Dexterity map throughput; {machine()}; MJWS_VECTOR_BITS={os.environ.get('MJWS_VECTOR_BITS', 'unset')}\n")
     print(table(rows, "numpy chain + binning + np.unique, 2e5"))
-    rerun_with_512_bit_vectors(__file__, ["--throughput"])
+    rerun_with_256_bit_vectors(__file__, ["--throughput"])
     if "--throughput" in sys.argv:
         return
     print("\n| robot | symmetry | samples 5 cm | build 5 cm (s) | samples 2 cm | build 2 cm (s) "

@@ -11,11 +11,12 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 
 import mujoco
 import mujoco.batch
 import numpy as np
-from common import best_of, machine, table
+from common import best_of, machine, rerun_with_256_bit_vectors, table
 
 import mjws
 from mjws.jit.kernels import fk_source
@@ -103,6 +104,7 @@ def main() -> None:
     ]
     print(f"# FK throughput, wam7, {args.n:.0e} configurations; {machine()}\n")
     print(table(rows, "plain vectorized numpy DH chain"))
+    rerun_with_256_bit_vectors(__file__, sys.argv[1:])
 
 
 if __name__ == "__main__":

@@ -15,7 +15,7 @@ its machine code can be read back (numba does not show the code of a cached func
   clock; the compute roofline is the main loop's µops — those of ports 0 and 1 (multiplies, FMAs) at two
   per cycle, or all vector µops at three (ports 0, 1, 5), whichever is slower — plus the scatter loop.
 
-Run with ``MJWS_VECTOR_BITS=512`` to see the same with 512-bit vectors (AVX-512 CPUs).
+On an AVX-512 CPU the kernels use 512-bit vectors; run with ``MJWS_VECTOR_BITS=256`` to see 256-bit ones.
 """
 
 from __future__ import annotations
@@ -233,7 +233,8 @@ def main() -> None:
     names = [a for a in sys.argv[1:] if a != "--dexterity"] or ["wam7", "smokie"]
     peak, lanes = fma_peak()
     clock = peak / lanes / 2  # two FMA ports per core: GHz
-    print(f"# Kernel profile, one thread; {machine()}; MJWS_VECTOR_BITS={os.environ.get('MJWS_VECTOR_BITS', '256')}\n")
+    bits = os.environ.get("MJWS_VECTOR_BITS", "unset")
+    print(f"# Kernel profile, one thread; {machine()}; MJWS_VECTOR_BITS={bits}\n")
     print(f"Measured FMA peak: {peak:.1f} double FMAs/ns ({lanes} lanes, two ports: {clock:.2f} GHz)\n")
     for name in names:
         robot = mjws.load_robot(name)

@@ -5,8 +5,8 @@
 Baseline: the plain vectorized numpy DH chain of benchmarks/fk.py, positions binned with
 np.unique, on 1e6 samples. The kernel's rates: 2^26 samples drawn by the sampler (the kernel over the
 threads, no end-of-run work) — uniform, and refinement rounds (steps around the sparse voxels' samples,
-capturing), whose goal is half the uniform rate; then `sample_workspace` end to end. On an AVX-512 CPU the
-table is repeated with `MJWS_VECTOR_BITS=512`. Then the occupied volume (2 cm voxels) of Smokie and the
+capturing), whose goal is half the uniform rate; then `sample_workspace` end to end. On an AVX-512 CPU (512-bit vectors
+by default) the table is repeated with `MJWS_VECTOR_BITS=256`. Then the occupied volume (2 cm voxels) of Smokie and the
 WAM at growing budgets for each method, with wall time.
 """
 
@@ -17,7 +17,7 @@ import sys
 import time
 
 import numpy as np
-from common import best_of, machine, rerun_with_512_bit_vectors, table
+from common import best_of, machine, rerun_with_256_bit_vectors, table
 from fk import numpy_chain
 
 import mjws
@@ -58,9 +58,9 @@ def main() -> None:
          1e8 / best_of(lambda: sample_workspace(wam, 100_000_000, method="uniform", points=0), 2)),
     ]  # fmt: skip
     print(f"# Workspace throughput, 2 cm voxels; {machine()}; MJWS_VECTOR_BITS="
-          f"{os.environ.get('MJWS_VECTOR_BITS', '256')}\n")  # fmt: skip
+          f"{os.environ.get('MJWS_VECTOR_BITS', 'unset')}\n")  # fmt: skip
     print(table(rows, baseline))
-    rerun_with_512_bit_vectors(__file__, ["--throughput"])
+    rerun_with_256_bit_vectors(__file__, ["--throughput"])
     if "--throughput" in sys.argv:
         return
     print("\n# Occupied volume [m^3] (2 cm voxels) by samples drawn, and wall time\n")

@@ -189,7 +189,13 @@ for name, method in (("wam7", "uniform"), ("wam7", "refine"), ("smokie", "unifor
 for name in ("ur5e", "wam7"):
     d = dexterity_map(mjws.load_robot(name), 300_001, seed=4)
     out[name + " map"] = [hashlib.sha256(d.bits.tobytes() + d.manip_max.tobytes() + d.cond_max.tobytes()).hexdigest()]
-print(json.dumps(out))
+wam = mjws.load_robot("wam7")
+import numpy as np
+from mjws.jit.streams import random_configurations
+q = random_configurations(wam, 100_003, np.random.default_rng(4))
+out["wam7 fk"] = [hashlib.sha256(wam.fk(q).tobytes() + wam.jacobian(q[:1000]).tobytes()).hexdigest()]
+from numba.core import config
+print(json.dumps([out, config.CPU_FEATURES]))
 """
 
 
@@ -202,31 +208,34 @@ def test_same_numbers_with_512_bit_vectors() -> None:
 
     if not llvm.get_host_cpu_features().get("avx512f", False):
         pytest.skip("this CPU has no AVX-512")
-    runs = []
+    runs, features = [], []
     for bits in ("256", "512"):
         env = dict(os.environ, MJWS_VECTOR_BITS=bits)
         env.pop("NUMBA_CPU_FEATURES", None)
         proc = subprocess.run([sys.executable, "-c", _VECTOR_RUN], capture_output=True, text=True, env=env, check=True)
-        runs.append(json.loads(proc.stdout))
+        out, feature_text = json.loads(proc.stdout)
+        runs.append(out)
+        features.append(feature_text)
     assert runs[0] == runs[1]
-    assert len(runs[0]) == 5
+    assert len(runs[0]) == 6
+    assert features[0] is None and "-prefer-256-bit" in features[1]  # each run had the width it asked for
 
 
 def test_vector_bits_setting_is_checked(monkeypatch) -> None:
-    import mjws.jit.runtime as jit
+    import mjws.jit.vectors as vectors
 
-    monkeypatch.setattr(jit, "_vectors_done", False)
+    monkeypatch.setattr(vectors, "_done", False)
     monkeypatch.setenv("MJWS_VECTOR_BITS", "1024")
     with pytest.raises(mjws.errors.ArgumentError, match="MJWS_VECTOR_BITS must be 256 or 512, got '1024'"):
-        jit.configure_vectors()
-    monkeypatch.setattr(jit, "_vectors_done", False)
+        vectors.configure_vectors()
+    monkeypatch.setattr(vectors, "_done", False)
     monkeypatch.setenv("MJWS_VECTOR_BITS", "512")
     monkeypatch.delenv("NUMBA_CPU_FEATURES", raising=False)
     # numba is imported in this process by now: the setting cannot take effect, and says so
     import numba  # noqa: F401
 
     with pytest.warns(mjws.errors.MjwsWarning, match="no effect"):
-        jit.configure_vectors()
+        vectors.configure_vectors()
     assert "NUMBA_CPU_FEATURES" not in os.environ
 
 

@@ -80,6 +80,7 @@ def compile_ahead(source: str, attr: str, args: tuple[object, ...]) -> bool:
         return False
     types = [type_text(a) for a in args]
     name = runtime._module_name(source)
+    runtime.configure_vectors()  # the width this process compiles with, in its environment for the child
     global _worker
     with runtime._lock:
         if name in runtime._loaded or name in runtime._ahead or None in types:
@@ -113,6 +114,8 @@ def _work() -> None:
         try:
             env = dict(os.environ, MJWS_CACHE_DIR=str(folder))  # the folder this process chose (or its fallback)
             env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH")) if p)
+            if not env.get("NUMBA_CPU_FEATURES"):  # this process compiles with numba's default width: so does the child
+                env["MJWS_VECTOR_BITS"] = "256"
             child = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE, env=env,
                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
             _child[:] = [child]

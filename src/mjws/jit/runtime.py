@@ -10,8 +10,8 @@ that is not private or not writable, a private per-user folder under the system'
 and what is never opened, in :mod:`mjws.jit.diskcache`).
 Threads: ``$MJWS_NUM_THREADS``, else ``$NUMBA_NUM_THREADS``, else the CPUs this process may use.
 Compiling: once across processes, at LLVM ``-O2`` (:mod:`mjws.jit.compiling`).
-Vector width: ``MJWS_VECTOR_BITS=512`` lets LLVM use 512-bit vectors on a CPU with AVX-512 (numba's
-own default prefers 256 bits there); see :func:`configure_vectors`.
+Vector width: 512 bits on a CPU with AVX-512 unless ``MJWS_VECTOR_BITS=256`` (numba's own default prefers 256
+bits there), applied before numba is first imported: :mod:`mjws.jit.vectors`.
 Compiling ahead (:mod:`mjws.jit.ahead`): a child process compiles a kernel that the run needs later;
 :func:`kernel_module` waits for it and loads what it wrote to the disk cache.
 """
@@ -40,6 +40,7 @@ from mjws.core.limits import MAX_THREADS
 from mjws.errors import ArgumentError, MjwsWarning
 from mjws.jit import diskcache
 from mjws.jit.compiling import OneCompile
+from mjws.jit.vectors import configure_vectors
 
 if TYPE_CHECKING:
     from mjws.kinematics.robot import Robot
@@ -59,40 +60,6 @@ BLOCK = 256  # poses per block of the structure-of-arrays loops; chunk starts ar
 _lock = threading.Lock()
 _loaded: dict[str, ModuleType] = {}
 _pool: ThreadPoolExecutor | None = None
-
-
-_vectors_done = False
-
-
-def configure_vectors() -> None:
-    """Applies ``MJWS_VECTOR_BITS`` (``256``, the default, or ``512``) before numba is first imported.
-
-    ``512`` sets ``NUMBA_CPU_FEATURES`` to the host's features with LLVM's ``prefer-256-bit`` tuning turned
-    off, the switch numba's own tests use; a process-wide numba setting, hence opt-in. Results do not
-    change (the same operations, only more lanes per instruction; ``tests/test_workspace.py`` compares);
-    speed does (``benchmarks/workspace.py``). Ignored with a warning when numba was imported already or the
-    CPU has no AVX-512; a ``NUMBA_CPU_FEATURES`` of the user's own is left as it is."""
-    global _vectors_done
-    if _vectors_done:
-        return
-    _vectors_done = True
-    value = os.environ.get("MJWS_VECTOR_BITS", "").strip()
-    if value in ("", "256"):
-        return
-    if value != "512":
-        raise ArgumentError(f"MJWS_VECTOR_BITS must be 256 or 512, got {value!r}")
-    if os.environ.get("NUMBA_CPU_FEATURES"):
-        return
-    if "numba" in sys.modules:
-        _warn("MJWS_VECTOR_BITS=512 has no effect: numba was imported before mjws compiled its first kernel")
-        return
-    import llvmlite.binding as llvm
-
-    features = llvm.get_host_cpu_features()
-    if not features.get("avx512f", False):
-        _warn("MJWS_VECTOR_BITS=512 has no effect: this CPU has no AVX-512")
-        return
-    os.environ["NUMBA_CPU_FEATURES"] = features.flatten() + ",-prefer-256-bit"
 
 
 def cache_dir() -> Path:

@@ -24,13 +24,13 @@ import math
 from concurrent.futures import ThreadPoolExecutor
 from typing import TYPE_CHECKING
 
-import numba
 import numpy as np
 
 from mjws._types import ArrayF, ArrayU32
 from mjws.core.limits import check_count, check_memory, check_positive, check_seed
 from mjws.errors import ArgumentError
 from mjws.jit.runtime import num_threads
+from mjws.jit.vectors import numba
 from mjws.workspace.convergence import chao1_missing, remaining_growth
 
 if TYPE_CHECKING:
