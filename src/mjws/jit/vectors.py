@@ -1,11 +1,12 @@
 """The vector width of mjws's kernels, applied before numba is first imported; numba, imported through here.
 
 numba reads the CPU features it compiles for once, when it is imported, and on a CPU with AVX-512 LLVM's own
-tuning prefers 256-bit vectors there. mjws's kernels are faster with 512-bit vectors on every AVX-512 CPU
-measured (an Intel server CPU and an AMD EPYC Zen 4: the WAM's workspace kernel 1.33–1.39× on two threads, its
-dexterity map 1.6×; ``benchmarks/workspace.py``, ``benchmarks/dexterity.py``, docs/performance.md), and the
-numbers do not change (the same operations in more lanes; ``tests/workspace/test_workspace.py`` compares the
-bits). So, from 0.3.3, ``MJWS_VECTOR_BITS``:
+tuning prefers 256-bit vectors there. mjws's workspace and dexterity kernels were faster with 512-bit vectors
+on both AVX-512 CPUs measured when they were quiet (an Intel server CPU and an AMD EPYC Zen 4: the WAM's
+workspace kernel 1.33–1.39× on two threads, the Zen 4's WAM map 1.6×; under heavy contention the Zen 4's map was
+about a quarter slower instead: docs/performance.md, Vector width), and the numbers do not change (the same
+operations in more lanes; ``tests/workspace/test_workspace.py`` compares the bits). So, from 0.3.3,
+``MJWS_VECTOR_BITS``:
 
 * unset (the default): 512-bit vectors where the CPU has AVX-512, numba's default elsewhere — unless numba was
   imported before mjws first needed it (by the user's own code): then numba's default, silently;
@@ -18,9 +19,11 @@ switch numba's own tests use), set in this process's environment, so the child p
 for the same CPU (the disk cache's entries are keyed on it). It is process-wide: the user's own numba code in
 the same process compiles with it too. A ``NUMBA_CPU_FEATURES`` of the user's own is left as it is.
 
-Every module of mjws that uses numba imports it as ``from mjws.jit.vectors import numba``, so the width is
-applied whichever of mjws's modules is imported first (before 0.3.3, importing the study, the arm's swept
-volume or the inverse kinematics imported numba first, and ``MJWS_VECTOR_BITS=512`` had no effect there).
+Every module of mjws that imports numba when it is itself imported does so as ``from mjws.jit.vectors import
+numba`` (the others import numba inside functions that run after a kernel has loaded, or in a child given the
+parent's width), so the width is applied whichever of mjws's modules is imported first (before 0.3.3, importing
+the arm's swept volume, and through it the study, ``compare`` and ``place``, imported numba first, and
+``MJWS_VECTOR_BITS=512`` had no effect there).
 """
 
 from __future__ import annotations
@@ -55,21 +58,18 @@ def configure_vectors() -> None:
     if value == "256" or os.environ.get("NUMBA_CPU_FEATURES"):
         return
     if "numba" in sys.modules:
-        if value == "512":
-            _warn("MJWS_VECTOR_BITS=512 has no effect: numba was imported before mjws compiled its first kernel")
-        return
-    import llvmlite.binding as llvm
+        problem = "numba was imported before mjws compiled its first kernel"
+    else:
+        import llvmlite.binding as llvm
 
-    features = llvm.get_host_cpu_features()
-    if not features.get("avx512f", False):
-        if value == "512":
-            _warn("MJWS_VECTOR_BITS=512 has no effect: this CPU has no AVX-512")
-        return
-    os.environ["NUMBA_CPU_FEATURES"] = features.flatten() + ",-prefer-256-bit"
-
-
-def _warn(message: str) -> None:
-    warnings.warn(message, MjwsWarning, stacklevel=3)
+        features = llvm.get_host_cpu_features()
+        if not features.get("avx512f", False):
+            problem = "this CPU has no AVX-512"
+        else:
+            os.environ["NUMBA_CPU_FEATURES"] = features.flatten() + ",-prefer-256-bit"
+            return
+    if value == "512":  # asked for, and not had: said (left unset, numba's default is no news)
+        warnings.warn(f"MJWS_VECTOR_BITS=512 has no effect: {problem}", MjwsWarning, stacklevel=2)
 
 
 with contextlib.suppress(ArgumentError):  # a bad value is refused where the first kernel loads, in its command
