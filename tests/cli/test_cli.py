@@ -115,3 +115,15 @@ def test_importing_mjws_leaves_the_matplotlib_backend_alone() -> None:
     )
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert proc.stdout.strip() == "svg"
+
+
+@pytest.mark.parametrize(("argv", "name"), [(["reach", "smokie", "--", "--"], "POSES"),
+                                            (["place", "ur5e", "--", "--"], "TASKS")])  # fmt: skip
+def test_a_repeated_double_dash_leaves_a_positional_missing_not_a_crash(capsys, argv, name) -> None:
+    """Python 3.11's argparse hands a one-value positional ``[]`` after ``-- --`` (found by the argv fuzz test, where
+    ``mjws reach smokie -- --`` was an internal error): refused as a missing argument, exit 2, one line."""
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.strip().splitlines() == [
+        f"mjws: error: the following arguments are required: {name} (see 'mjws {argv[0]} --help')"
+    ]

@@ -42,6 +42,19 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:  # one line, no usage dump
         raise UsageError(f"{message} (see 'mjws {self.prog.split()[-1]} --help')" if " " in self.prog else message)
 
+    def parse_known_args(  # type: ignore[override]
+        self, args: Sequence[str] | None = None, namespace: argparse.Namespace | None = None
+    ) -> tuple[argparse.Namespace, list[str]]:
+        """argparse's parse, and a positional of one value that came back as a list refused as missing: Python
+        3.11's argparse gives it ``[]`` when ``--`` is repeated (``mjws reach smokie -- --``)."""
+        ns, rest = super().parse_known_args(args, namespace)
+        missing = [a for a in self._positionals._group_actions
+                   if a.nargs is None and isinstance(getattr(ns, a.dest, None), list)]  # fmt: skip
+        if missing:
+            names = ", ".join(a.metavar if isinstance(a.metavar, str) else a.dest for a in missing)
+            self.error(f"the following arguments are required: {names}")
+        return ns, rest
+
 
 def _integer(text: str, what: str) -> int:
     """An integer written as digits, or as ``1e6`` where that is exactly an integer (``1.5e0`` is not)."""
