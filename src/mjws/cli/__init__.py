@@ -1,6 +1,6 @@
 """The ``mjws`` command line: :mod:`~mjws.cli.app` parses and prints, :mod:`~mjws.cli.commands` calls the library
 (:mod:`~mjws.cli.reach`: ``mjws reach``, in batches), :mod:`~mjws.cli.checks` checks every output path and input
-file before any work.
+file before any work; :mod:`~mjws.cli.arguments` holds the parser class and the argument types.
 
 :mod:`~mjws.cli.place` holds ``mjws place`` and ``mjws reach --scene --base``; :mod:`~mjws.cli.compare`
 ``mjws compare``; :mod:`~mjws.cli.view` ``mjws view``; :mod:`~mjws.cli.envelope` ``mjws envelope``.

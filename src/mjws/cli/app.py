@@ -10,133 +10,38 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import math
 import os
 import signal
 import sys
 import threading
 import traceback
 import warnings
-from collections.abc import Callable, Sequence
-from fractions import Fraction
-from typing import Any, NoReturn
+from collections.abc import Sequence
+from typing import Any
 
 from mjws._version import __version__
 
 # MuJoCo picks its GL backend at import time: mjws._gl (imported first by the package)
 # defaults MUJOCO_GL to egl and disarms an unusable value; matplotlib gets Agg.
 from mjws.cli import commands, compare, envelope, place, reach, view
-from mjws.core.limits import MAX_CHECK_SAMPLES, MAX_SAMPLES, MAX_SEED, MAX_TARGETS
+from mjws.cli.arguments import Parser, UsageError, count, finite_float, frame, length, positive_float, seed
+from mjws.core.limits import MAX_CHECK_SAMPLES, MAX_SAMPLES, MAX_TARGETS
 from mjws.errors import MjwsError, MjwsWarning
 
 __all__ = ["EXIT_BUG", "build_parser", "main"]
 
 EXIT_BUG = 3
-
-
-class UsageError(Exception):
-    """Bad command-line usage (exit 2)."""
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> NoReturn:  # one line, no usage dump
-        raise UsageError(f"{message} (see 'mjws {self.prog.split()[-1]} --help')" if " " in self.prog else message)
-
-    def parse_known_args(  # type: ignore[override]
-        self, args: Sequence[str] | None = None, namespace: argparse.Namespace | None = None
-    ) -> tuple[argparse.Namespace, list[str]]:
-        """argparse's parse, and a positional of one value that came back as a list refused as missing: Python
-        3.11's argparse gives it ``[]`` when ``--`` is repeated (``mjws reach smokie -- --``)."""
-        ns, rest = super().parse_known_args(args, namespace)
-        missing = [a for a in self._positionals._group_actions
-                   if a.nargs is None and isinstance(getattr(ns, a.dest, None), list)]  # fmt: skip
-        if missing:
-            names = ", ".join(a.metavar if isinstance(a.metavar, str) else a.dest for a in missing)
-            self.error(f"the following arguments are required: {names}")
-        return ns, rest
-
-
-def _integer(text: str, what: str) -> int:
-    """An integer written as digits, or as ``1e6`` where that is exactly an integer (``1.5e0`` is not)."""
-    t = text.strip().replace("_", "")
-    if t.lstrip("+-").isdigit() and t.isascii():
-        return int(t)
-    if t.isascii() and "e" in t.lower():
-        mantissa, _, exponent = t.lower().partition("e")
-        try:
-            value = Fraction(mantissa) * Fraction(10) ** int(exponent)
-        except (ValueError, ZeroDivisionError, OverflowError):
-            value = None
-        if value is not None and value.denominator == 1 and int(exponent) <= 30:
-            return int(value)
-    raise argparse.ArgumentTypeError(f"must be {what}, got {text!r}")
-
-
-def _count(low: int, high: int) -> Callable[[str], int]:
-    """An integer option in ``[low, high]`` (the message states the range)."""
-    top = f"2**{high.bit_length() - 1}" if high > 1 << 30 and high & (high - 1) == 0 else str(high)
-    what = f"a positive integer (at most {top})" if low == 1 else f"an integer in {low}..{top}"
-
-    def parse(text: str) -> int:
-        value = _integer(text, what)
-        if not low <= value <= high:
-            raise argparse.ArgumentTypeError(f"must be {what}, got {text!r}")
-        return value
-
-    return parse
-
-
-_positive_int = _count(1, MAX_SAMPLES)
-
-
-def _seed(text: str) -> int:
-    value = _integer(text, "an integer in [0, 2**64)")
-    if not 0 <= value <= MAX_SEED:
-        raise argparse.ArgumentTypeError(f"must be an integer in [0, 2**64), got {text!r}")
-    return value
-
-
-def _frame(text: str) -> int:
-    return _integer(text, "a DH frame number")
-
-
-def _finite_float(text: str) -> float:
-    """A finite number of either sign (a coordinate [m], an angle [rad]); ``nan`` and ``inf`` are refused."""
-    try:
-        value = float(text) if text.strip().isascii() else math.nan
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
-    return value
-
-
-def _length(text: str) -> float:
-    """A finite length >= 0 [m]."""
-    value = _finite_float(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be a length >= 0 in metres, got {text!r}")
-    return value
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text) if text.strip().isascii() else math.nan
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
-    return value
+_positive_int = count(1, MAX_SAMPLES)
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``mjws`` argument parser."""
-    parser = _Parser(prog="mjws", description="DH tables to validated MuJoCo models and workspaces.")
+    parser = Parser(prog="mjws", description="DH tables to validated MuJoCo models and workspaces.")
     parser.add_argument("--version", action="version", version=f"mjws {__version__}")
     parser.add_argument("--debug", action="store_true", help="print the traceback of an internal error")
-    common = _Parser(add_help=False)
+    common = Parser(add_help=False)
     common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS)
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
 
     def add(name: str, help_text: str) -> argparse.ArgumentParser:
         return sub.add_parser(name, help=help_text, parents=[common])
@@ -161,21 +66,21 @@ def build_parser() -> argparse.ArgumentParser:
     p = add("check", "cross-check the MuJoCo model against the analytic FK (exit 1 on failure)")
     p.add_argument("robot", metavar="ROBOT|SPEC")
     p.add_argument(
-        "--samples", type=_count(1, MAX_CHECK_SAMPLES), default=10_000, help="static configurations (default 10000)"
+        "--samples", type=count(1, MAX_CHECK_SAMPLES), default=10_000, help="static configurations (default 10000)"
     )
-    p.add_argument("--seed", type=_seed, default=0)
-    p.add_argument("--targets", type=_count(0, MAX_TARGETS), default=8, help="targets of the stepped check (0: skip)")
+    p.add_argument("--seed", type=seed, default=0)
+    p.add_argument("--targets", type=count(0, MAX_TARGETS), default=8, help="targets of the stepped check (0: skip)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.set_defaults(func=commands.cmd_check)
     p = add("workspace", "sample the reachable workspace: reach, volume, bounds")
     p.add_argument("robot", metavar="ROBOT|SPEC")
     p.add_argument("--samples", type=_positive_int, default=None, help="draw exactly N (default: until converged)")
-    p.add_argument("--seed", type=_seed, default=0)
-    p.add_argument("--voxel", type=_positive_float, default=0.02, metavar="M", help="voxel edge in metres (0.02)")
+    p.add_argument("--seed", type=seed, default=0)
+    p.add_argument("--voxel", type=positive_float, default=0.02, metavar="M", help="voxel edge in metres (0.02)")
     p.add_argument(
-        "--frame", type=_frame, default=None, metavar="K", help="DH frame K instead of the tool (5: the paper)"
+        "--frame", type=frame, default=None, metavar="K", help="DH frame K instead of the tool (5: the paper)"
     )
-    p.add_argument("--tol", type=_positive_float, default=0.01, help="relative convergence tolerance (0.01)")
+    p.add_argument("--tol", type=positive_float, default=0.01, help="relative convergence tolerance (0.01)")
     p.add_argument(
         "--method", choices=("refine", "uniform", "kronecker"), default="refine", help="sampling method (refine)"
     )
@@ -189,8 +94,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, metavar="FILE", help="mesh file: .stl, .ply, .obj or .glb")
     p.add_argument("--units", choices=("m", "mm"), default="m", help="units of the file's vertices (m)")
     p.add_argument("--samples", type=_positive_int, default=None, help="draw exactly N (default: until converged)")
-    p.add_argument("--seed", type=_seed, default=0)
-    p.add_argument("--voxel", type=_positive_float, default=0.02, metavar="M", help="voxel edge in metres (0.02)")
+    p.add_argument("--seed", type=seed, default=0)
+    p.add_argument("--voxel", type=positive_float, default=0.02, metavar="M", help="voxel edge in metres (0.02)")
     p.add_argument("--bound", choices=("best", "outer", "inner"), default=None,
                    help="best estimate, outer bound (every sampled point and a margin) or inner bound "
                         "(default: best; outer for --of arm)")  # fmt: skip
@@ -203,11 +108,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--samples", type=_positive_int, default=None, help="workspace samples (default: until converged)")
     p.add_argument("--dexterity-samples", type=_positive_int, default=None, metavar="N",
                    help="the dexterity maps' samples (default: until converged)")  # fmt: skip
-    p.add_argument("--seed", type=_seed, default=0)
+    p.add_argument("--seed", type=seed, default=0)
     p.add_argument("--out", default="renders", metavar="DIR", help="output folder (renders/)")
     p.add_argument("--tasks", metavar="TASKS", help="also place each arm for these task poses (as mjws place)")
     p.add_argument("--scene", metavar="CELL.xml", help="the tasks' cell (MJCF; default: the floor z = 0)")
-    p.add_argument("--z", type=_finite_float, default=0.0, metavar="Z", help="height of the mount in the cell [m] (0)")
+    p.add_argument("--z", type=finite_float, default=0.0, metavar="Z", help="height of the mount in the cell [m] (0)")
     p.add_argument(
         "--force", action="store_true", help="replace robot folders and a report.md holding files mjws did not write"
     )
@@ -216,11 +121,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("robots", nargs="+", metavar="ROBOT|SPEC", help="bundled names, spec, URDF or MJCF files")
     p.add_argument("--samples", type=_positive_int, default=None, help="samples per arm (default: until converged)")
     p.add_argument("--dexterity-samples", type=_positive_int, default=None, metavar="N", help="the maps' (--samples)")
-    p.add_argument("--voxel", type=_positive_float, default=0.02, metavar="M", help="workspace voxel edge [m] (0.02)")
-    p.add_argument("--seed", type=_seed, default=0)
+    p.add_argument("--voxel", type=positive_float, default=0.02, metavar="M", help="workspace voxel edge [m] (0.02)")
+    p.add_argument("--seed", type=seed, default=0)
     p.add_argument("--tasks", metavar="TASKS", help="also place each arm for these task poses (as mjws place)")
     p.add_argument("--scene", metavar="CELL.xml", help="the tasks' cell (MJCF; default: the floor z = 0)")
-    p.add_argument("--z", type=_finite_float, default=0.0, metavar="Z", help="height of the mount in the cell [m] (0)")
+    p.add_argument("--z", type=finite_float, default=0.0, metavar="Z", help="height of the mount in the cell [m] (0)")
     p.add_argument("--align", choices=("mount", "shoulder"), default="mount", help="common origin of the pictures")
     p.add_argument("--out", default="renders/compare", metavar="DIR", help="output folder (renders/compare)")
     p.add_argument("--no-cache", action="store_true", help="compute every result again, store none")
@@ -228,12 +133,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=compare.cmd_compare)
     p = add("dexterity", "the reachability map: orientations reached per cell, dexterous volume")
     p.add_argument("robot", metavar="ROBOT|SPEC")
-    p.add_argument("--voxel", type=_positive_float, default=0.05, metavar="M", help="cell edge in metres (0.05)")
+    p.add_argument("--voxel", type=positive_float, default=0.05, metavar="M", help="cell edge in metres (0.05)")
     p.add_argument("--directions", type=_positive_int, default=200, metavar="K", help="approach-direction cells (200)")
     p.add_argument("--rolls", type=_positive_int, default=12, metavar="R", help="roll bins (12)")
-    p.add_argument("--frame", type=_frame, default=None, metavar="K", help="map DH frame K instead of the tool")
+    p.add_argument("--frame", type=frame, default=None, metavar="K", help="map DH frame K instead of the tool")
     p.add_argument("--samples", type=_positive_int, default=None, help="draw exactly N (default: until converged)")
-    p.add_argument("--seed", type=_seed, default=0)
+    p.add_argument("--seed", type=seed, default=0)
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
     p.add_argument("-o", "--output", metavar="MAP.npz", help="save the map")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster: a scheduler address or local:N")
@@ -242,13 +147,13 @@ def build_parser() -> argparse.ArgumentParser:
     p = add("reach", "can the tool reach these poses? (inverse kinematics; exit 1 if some cannot)")
     p.add_argument("robot", metavar="ROBOT|SPEC")
     p.add_argument("poses", metavar="POSES", help=".csv (header x,y,z,qw,qx,qy,qz; m, mounting frame) or .npy (N, 7)")
-    p.add_argument("--pos-tol", type=_positive_float, default=1.0, metavar="MM", help="position tolerance (1 mm)")
-    p.add_argument("--rot-tol", type=_positive_float, default=1.0, metavar="DEG", help="rotation tolerance (1 deg)")
+    p.add_argument("--pos-tol", type=positive_float, default=1.0, metavar="MM", help="position tolerance (1 mm)")
+    p.add_argument("--rot-tol", type=positive_float, default=1.0, metavar="DEG", help="rotation tolerance (1 deg)")
     p.add_argument(
         "--map", metavar="MAP.npz", help="a dexterity map of this robot (mjws dexterity -o): its index per pose"
     )
     p.add_argument("--scene", metavar="CELL.xml", help="check at --base in this MJCF cell (poses in its world frame)")
-    p.add_argument("--base", type=_finite_float, nargs=4, metavar=("X", "Y", "Z", "YAW"),
+    p.add_argument("--base", type=finite_float, nargs=4, metavar=("X", "Y", "Z", "YAW"),
                    help="the mount's pose in the cell: metres, yaw in radians (default 0 0 0 0)")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.set_defaults(func=reach.cmd_reach)
@@ -257,13 +162,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("tasks", metavar="TASKS", help=".csv (x,y,z,qw,qx,qy,qz[,name][,weight]; world frame) or .npy")
     p.add_argument("--scene", metavar="CELL.xml", help="MJCF of the cell's static geoms (default: the floor z = 0)")
     p.add_argument("--map", metavar="MAP.npz", help="this robot's dexterity map (default: built at its defaults)")
-    p.add_argument("--region", type=_finite_float, nargs=4, metavar=("XMIN", "XMAX", "YMIN", "YMAX"),
+    p.add_argument("--region", type=finite_float, nargs=4, metavar=("XMIN", "XMAX", "YMIN", "YMAX"),
                    help="where the mount may go [m] (default: the tasks' box grown by the arm's reach)")  # fmt: skip
-    p.add_argument("--z", type=_finite_float, default=0.0, metavar="Z", help="height of the mounting frame [m] (0)")
-    p.add_argument("--yaw-steps", type=_count(1, 3600), default=72, metavar="N", help="yaws tried (72)")
-    p.add_argument("--margin-m", type=_length, default=0.0, metavar="M", help="placement error to tolerate [m] (0)")
-    p.add_argument("--top", type=_count(1, 1000), default=10, metavar="K", help="candidates verified by IK (10)")
-    p.add_argument("--seed", type=_seed, default=0)
+    p.add_argument("--z", type=finite_float, default=0.0, metavar="Z", help="height of the mounting frame [m] (0)")
+    p.add_argument("--yaw-steps", type=count(1, 3600), default=72, metavar="N", help="yaws tried (72)")
+    p.add_argument("--margin-m", type=length, default=0.0, metavar="M", help="placement error to tolerate [m] (0)")
+    p.add_argument("--top", type=count(1, 1000), default=10, metavar="K", help="candidates verified by IK (10)")
+    p.add_argument("--seed", type=seed, default=0)
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("-o", "--output", metavar="RESULT.json", help="write the result as JSON")
     p.add_argument("--plots", metavar="DIR", help="placement_map.png, placement_render.png, placement.mp4")
@@ -276,7 +181,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tasks", metavar="TASKS", help="task poses (.csv or .npy, world frame)")
     p.add_argument("--scene", metavar="CELL.xml", help="the cell's MJCF (static geoms)")
     p.add_argument("--placement", metavar="RESULT.json", help="a placement (mjws place -o): its base, IK per task")
-    p.add_argument("--port", type=_count(0, 65535), default=8080, help="port (8080; the next free one if taken)")
+    p.add_argument("--port", type=count(0, 65535), default=8080, help="port (8080; the next free one if taken)")
     p.add_argument("--host", default="127.0.0.1", help="address to listen on (127.0.0.1: this machine only)")
     p.set_defaults(func=view.cmd_view)
     return parser
