@@ -52,18 +52,18 @@ def per_kernel(robot_arg: str) -> list[tuple[str, int, float, float, float]]:
     from mjws.formats.load import as_robot
     from mjws.jit import runtime
     from mjws.jit.kernels import fk_source
-    from mjws.workspace.kernel import METHODS, workspace_source
+    from mjws.workspace.kernel import kernel_methods, workspace_source
     from mjws.workspace.sampler import Sampler
 
     robot = as_robot(Path(robot_arg) if robot_arg.endswith(".toml") else robot_arg)
     s = Sampler(robot, None, 0, 0.02, capture=True)
     sp = s.sweep
     rows = []
-    source = workspace_source(robot, None, METHODS, sp.joint, sp.mode, sp.ncut)
+    source = workspace_source(robot, None, kernel_methods("refine"), sp.joint, sp.mode, sp.ncut)
     fn = runtime.kernel_module(source).ws
     t0 = time.perf_counter()
     s.draw(1 << 12, "uniform", capture=True)  # compiles on the first call
-    rows.append(("ws (every draw: uniform, refinement, Kronecker)", source.count("\n"), time.perf_counter() - t0,
+    rows.append(("ws (the uniform and refinement draws)", source.count("\n"), time.perf_counter() - t0,
                  *_split(fn)))  # fmt: skip
     source = fk_source(robot, None)
     fn = runtime.kernel_module(source).fk

@@ -43,9 +43,10 @@ def main() -> None:
         sources["cc"] = crosscheck_source(robot)
         sweep = robot.free[0]
         for frame in (None, robot.dof):
-            for method in ("uniform", "kronecker", "perturb", ("uniform", "perturb", "kronecker")):
+            draws = ("uniform", "kronecker", "perturb", ("uniform", "perturb"), ("uniform", "perturb", "kronecker"))
+            for method in draws:
                 for mode, ncut in ((0, 1), (1, 1), (2, 1), (2, 3), (3, 1)):
-                    tag = method if isinstance(method, str) else "all"
+                    tag = method if isinstance(method, str) else "+".join(m[0] for m in method)
                     sources[f"ws/{frame}/{tag}/{mode}/{ncut}"] = workspace_source(
                         robot, frame, method, sweep, mode, ncut
                     )

@@ -2,8 +2,9 @@
 
 * mjws's kernels compile at LLVM -O2 (:data:`~mjws.jit.compiling.KERNEL_OPT`), numba's other code at its own level;
   -O2 and -O3 give the same bits (compared here on a kernel's output);
-* one ``ws`` kernel holds the uniform, refinement and Kronecker draws: it gives the same bits as a kernel of one
-  draw (compared on the grid, the statistics, the captures and the sweep cells);
+* a ``ws`` kernel of several draws (a run's uniform and refinement draws share one; the Kronecker sequence has its
+  own) gives the same bits as a kernel of one draw (compared on the grid, the statistics, the captures and the sweep
+  cells);
 * one ``fk`` kernel serves every DH frame on the way (the tool frame keeps its own, faster one).
 """
 
@@ -18,7 +19,7 @@ from helpers import PART, shell
 from mjws.jit import compiling, runtime
 from mjws.jit.kernels import fk_source, jacobian_source
 from mjws.workspace import sampler as sampler_mod
-from mjws.workspace.kernel import METHODS, workspace_source
+from mjws.workspace.kernel import METHODS, kernel_methods, workspace_source
 
 
 def test_kernel_opt_sets_the_level_for_its_duration_only(monkeypatch) -> None:
@@ -83,7 +84,8 @@ def test_o2_and_o3_give_the_same_bits(monkeypatch, tmp_path) -> None:
 @pytest.mark.parametrize("method", ["perturb", "kronecker"])
 def test_one_kernel_of_every_draw_gives_the_bits_of_a_kernel_of_one(method: str, monkeypatch) -> None:
     """A pilot of the uniform stream, then 2^14 samples of ``method`` (capturing): through the kernel of every draw,
-    and through a uniform-only kernel and then a ``method``-only one, as before the merge."""
+    through the kernels a run uses (:func:`~mjws.workspace.kernel.kernel_methods`), and through a uniform-only kernel
+    and then a ``method``-only one, as before the merge."""
     robot = shell(PART)  # a partial turn: the angle-cut sweep cells too
 
     def run(pilot: tuple[str, ...], then: tuple[str, ...]) -> list[np.ndarray]:
@@ -91,18 +93,21 @@ def test_one_kernel_of_every_draw_gives_the_bits_of_a_kernel_of_one(method: str,
         sp = s.sweep
         kernels = [runtime.kernel_module(workspace_source(robot, None, m, sp.joint, sp.mode, sp.ncut)).ws
                    for m in (pilot, then)]  # fmt: skip
-        monkeypatch.setattr(s, "_kernel", lambda: kernels[0])
+        monkeypatch.setattr(s, "_kernel", lambda *_: kernels[0])
         s.run(1 << 14, capture=True)
         seeds = s.sparse_seeds()
-        monkeypatch.setattr(s, "_kernel", lambda: kernels[1])
+        monkeypatch.setattr(s, "_kernel", lambda *_: kernels[1])
         s.run(1 << 14, method, capture=True, seeds=seeds if method == "perturb" else None)
         caps = [x for c in s.captures for x in c]
         cells = [a for t in s.cells for a in t.values()]
         return [s.counts(), s.best_q, s.mn, s.mx, s.reach2, *caps, *cells]
 
     merged, single = run(METHODS, METHODS), run(("uniform",), (method,))
-    assert len(merged) == len(single) > 7
+    used = run(kernel_methods("uniform"), kernel_methods(method))
+    assert kernel_methods(method) == (("kronecker",) if method == "kronecker" else ("uniform", "perturb"))
+    assert len(merged) == len(single) == len(used) > 7
     assert all(np.array_equal(a, b) for a, b in zip(merged, single, strict=True))
+    assert all(np.array_equal(a, b) for a, b in zip(used, single, strict=True))
     assert merged[0].sum() == 2 << 14  # every sample counted
     assert len(merged[5]) > 0  # captures taken
 
@@ -139,7 +144,7 @@ def test_the_typing_memo_changes_no_instruction(tmp_path) -> None:
         "from mjws.workspace.sampler import Sampler\n"
         "s = Sampler(shell(PART), None, 0, 0.03, threads=1)\nsp = s.sweep\n"
         "fn = runtime.kernel_module(workspace_source(s.robot, None, sweep=sp.joint, mode=sp.mode, ncut=sp.ncut)).ws\n"
-        "s._kernel = lambda: runtime.OneCompile(fn, runtime._writable_cache() / 'x.lock')\ns.run(1000)\n"
+        "s._kernel = lambda *_: runtime.OneCompile(fn, runtime._writable_cache() / 'x.lock')\ns.run(1000)\n"
         "print(hashlib.sha256(fn.inspect_llvm(fn.signatures[0]).encode()).hexdigest(), len(compiling._MEMO))\n"
     )
     out = []

@@ -11,8 +11,10 @@ does everything else that is arithmetic — the points carried back joint by joi
 (:func:`mjws.jit.codegen.points_code`), reaches, the voxel and sweep-cell indices, the angles — and keeps
 its reductions (extremes, the farthest sample) per lane, so it has no loop-carried dependence; a
 third, scalar loop only scatters into the grid and the sweep cells, so that many samples' cache
-misses are in flight at once. Joint values are not kept: the few samples that need theirs (the
-farthest one, captures) draw them again from their index.
+misses are in flight at once. A capture takes its joint values from the block's scratch; the farthest
+sample's are drawn again after the last block, by the same draw code run for that one sample (so each
+method's draw is in the kernel once: a smaller kernel, which compiles faster; the joints the position does
+not depend on, and so are not drawn per sample, are drawn from the sample's index at the end).
 """
 
 from __future__ import annotations
@@ -30,11 +32,20 @@ from mjws.kinematics.references import references
 if TYPE_CHECKING:
     from mjws.kinematics.robot import Robot
 
-__all__ = ["METHODS", "WS_STATS", "workspace_source"]
+__all__ = ["METHODS", "WS_STATS", "kernel_methods", "workspace_source"]
 
 _B = 512
-#: The draws one ``ws`` kernel holds; its last argument ``mid`` picks one by its index here.
+#: The draws a ``ws`` kernel can hold; its last argument ``mid`` picks one by its index here.
 METHODS = ("uniform", "perturb", "kronecker")
+
+
+def kernel_methods(method: str) -> tuple[str, ...]:
+    """The draws of the ``ws`` kernel that serves ``method``: the uniform and refinement draws share one (a default
+    run's pilot and refinement: one compile); the Kronecker sequence, asked for alone, has its own (so the common
+    runs' kernel is smaller and compiles faster)."""
+    return ("kronecker",) if method == "kronecker" else ("uniform", "perturb")
+
+
 #: stats: [max r² from DH frame 0, its index, min xyz, max xyz, captures, overflow, max shoulder r²,
 #: max horizontal ρ², max wrist-centre r² from the shoulder, max wrist-centre ρ²] (+ dof: the farthest q)
 WS_STATS = 14
@@ -217,41 +228,52 @@ def _switch(cases: list[tuple[int, list[str]]]) -> list[str]:
     return cases[0][1] if len(cases) == 1 else [x for h, c in pairs for x in (h, *indent(c, 4))]
 
 
-def _finish(dof: int, draw: list[str]) -> list[str]:
-    """Lines after the last block: the lanes reduced (the farthest sample: ties to the lower index), ``stats``
-    written, and the configurations of the captures (their indices kept in ``cap_q``, exact in a float below
-    2^53) and of the farthest sample drawn again from their indices: one copy of the draw serves both, a
-    smaller kernel that compiles faster."""
+def _farthest() -> list[str]:
+    """Lines reducing the lanes to the farthest sample, ``best`` and ``best_i`` (ties to the lower index)."""
+    return [
+        "best = -1.0",
+        "best_i = -1",
+        f"for j in range({_B}):",
+        f"    b = {_row(0)}",
+        "    if b > best or (b == best and 0 <= si[j] < best_i):",
+        "        best = b",
+        "        best_i = si[j]",
+    ]
+
+
+def _finish(dof: int, used: list[int], draw: list[str]) -> list[str]:
+    """Lines after the blocks: ``stats`` written, and the configurations of the captures and the farthest
+    sample completed. Their joints that the arithmetic uses were kept when drawn (a capture's in ``cap_q``, the
+    farthest's drawn again through the block's draw); ``draw`` draws the others from the sample's index (kept
+    in the capture's first such slot, exact in a float below 2^53). So each method's draw is in the kernel once,
+    a smaller kernel, which compiles faster."""
     names = dict(zip(_LANES, range(len(_LANES)), strict=True))
-    out = ["best = -1.0", "best_i = -1", f"for j in range({_B}):"]
-    out += indent([
-        f"b = {_row(0)}",
-        "if b > best or (b == best and 0 <= si[j] < best_i):",
-        "    best = b",
-        "    best_i = si[j]",
-    ], 4)  # fmt: skip
-    out += ["stats[0] = best", "stats[1] = best_i", "stats[8] = ncap", "stats[9] = over"]
+    unused = [k for k in range(dof) if k not in used]
+    out = ["stats[0] = best", "stats[1] = best_i", "stats[8] = ncap", "stats[9] = over"]
     for slot, name, how in ((2, "mnx", "min"), (3, "mny", "min"), (4, "mnz", "min"), (5, "mxx", "max"),
                             (6, "mxy", "max"), (7, "mxz", "max"), (10, "rs2", "max"), (11, "rh2", "max"),
                             (12, "rw2", "max"), (13, "rwh2", "max")):  # fmt: skip
         out.append(f"stats[{slot}] = sc[{names[name] * _B}:{(names[name] + 1) * _B}].{how}()")
-    out += [
+    if not unused:
+        return out
+    return [
+        *out,
         "for c in range(ncap + 1):",
-        f"    i = int(cap_q[c * {dof}]) if c < ncap else best_i",
+        f"    i = int(cap_q[c * {dof} + {unused[0]}]) if c < ncap else best_i",
         "    if i >= 0:",
         *indent(draw, 8),
         "        if c < ncap:",
-        *[f"            cap_q[c * {dof} + {k}] = x{k}" for k in range(dof)],
+        *[f"            cap_q[c * {dof} + {k}] = x{k}" for k in unused],
         "        else:",
-        *[f"            stats[{WS_STATS + k}] = x{k}" for k in range(dof)],
+        *[f"            stats[{WS_STATS + k}] = x{k}" for k in unused],
     ]
-    return out
 
 
 def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, ...] = METHODS, sweep: int = -1,
                      mode: int = 0, ncut: int = 1) -> str:  # fmt: skip
     """Source of the fused ``ws`` kernel for one table, frame and sweep plan, holding the draws of ``method``
-    (all of :data:`METHODS` by default: one kernel, compiled once, serves the pilot and the refinement).
+    (all of :data:`METHODS` by default; a run uses :func:`kernel_methods`' kernels: one, compiled once, serves
+    the pilot and the refinement).
 
     ``ws(key, shifts, seeds, nseeds, sig, start, stop, lo, span, origin, inv_voxel, nx, ny, nz,
     grid, sparse, center, stats, cap_v, cap_q, capmax, mark, call_id, axis, c2, n1, n2, o1, o2,
@@ -300,15 +322,16 @@ def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, .
     body += _lane_lines() + _sweep_first(mode, ncut, (f"s{row}", f"c{row}"))
     # The draw in a loop of its own (measured faster than fused: fewer live values), of the joints the
     # arithmetic uses (the WAM's position does not depend on joint 7).
-    used = {k for k in range(dof) if re.search(rf"\bx{k}\b", "\n".join(body))}
+    used = [k for k in range(dof) if re.search(rf"\bx{k}\b", "\n".join(body))]
+    unused = [k for k in range(dof) if k not in used]
     xrow = nrows + dof
 
     def drawloop(how: str) -> list[str]:
         return [*(gather if how == "perturb" else []), "for j in range(m):", "    i = i0 + j",
-                *indent(_draw(robot, how, f"sc[{nrows * B} + {{k}} * {B} + j]", used), 4),
-                *[f"    sc[{(xrow + k) * B} + j] = x{k}" for k in sorted(used)]]  # fmt: skip
+                *indent(_draw(robot, how, f"sc[{nrows * B} + {{k}} * {B} + j]", set(used)), 4),
+                *[f"    sc[{(xrow + k) * B} + j] = x{k}" for k in used]]  # fmt: skip
 
-    body = [f"x{k} = sc[{(xrow + k) * B} + j]" for k in sorted(used)] + body
+    body = [f"x{k} = sc[{(xrow + k) * B} + j]" for k in used] + body
     hoist = [f"{p}_{k} = {p}[{k}]" for p in ("lo", "span", "sig") for k in range(dof)]
     hoist += [f"ax{k} = axis[{k}]" for k in range(12)]
     hoist += ["cx, cy, cz = center[0], center[1], center[2]", "ox, oy, oz = origin[0], origin[1], origin[2]"]
@@ -333,9 +356,23 @@ def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, .
         "    ncap = 0",
         "    over = 0",
         "    inv_c2 = 1.0 / c2",
-        f"    for i0 in range(start, stop, {B}):",
-        f"        m = min({B}, stop - i0)",
+        f"    nblk = (stop - start + {B - 1}) // {B}",
+        "    best = -1.0",
+        "    best_i = -1",
+        "    for blk in range(nblk + 1):",
+        "        if blk < nblk:",
+        f"            i0 = start + blk * {B}",
+        f"            m = min({B}, stop - i0)",
+        "        else:",  # after the last block: the farthest sample drawn again, by the same draw
+        *indent(_farthest(), 12),
+        "            if best_i < 0:",
+        "                break",
+        "            i0 = best_i",
+        "            m = 1",
         *indent(_switch([(METHODS.index(m), drawloop(m)) for m in methods]), 8),
+        "        if blk == nblk:",
+        *[f"            stats[{WS_STATS + k}] = sc[{(xrow + k) * B}]" for k in used],
+        "            break",
         "        for j in range(m):",
         "            i = i0 + j",
         *indent(body, 12),
@@ -349,10 +386,13 @@ def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, .
         "                    mark[v] = call_id",
         "                    if ncap < capmax:",
         "                        cap_v[ncap] = v",
-        f"                        cap_q[ncap * {dof}] = i0 + j",
+        *[f"                        cap_q[ncap * {dof} + {k}] = sc[{(xrow + k) * B} + j]" for k in used],
+        *[f"                        cap_q[ncap * {dof} + {k}] = i0 + j" for k in unused[:1]],
         "                        ncap += 1",
         "                    else:",
         "                        over = 1",
-        *indent(_finish(dof, _switch([(METHODS.index(m), _draw(robot, m)) for m in methods])), 4),
+        *indent(
+            _finish(dof, used, _switch([(METHODS.index(m), _draw(robot, m, None, set(unused))) for m in methods])), 4
+        ),
     ]
     return "\n".join(lines) + "\n"

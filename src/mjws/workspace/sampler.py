@@ -19,7 +19,7 @@ from mjws.jit import streams
 from mjws.jit.runtime import num_threads, robot_kernel, run_chunks
 from mjws.workspace.continuum import angle_of_pseudo, plan
 from mjws.workspace.grid import grid_geometry
-from mjws.workspace.kernel import METHODS, WS_STATS, workspace_source
+from mjws.workspace.kernel import METHODS, WS_STATS, kernel_methods, workspace_source
 
 if TYPE_CHECKING:
     from mjws.kinematics.robot import Robot
@@ -111,11 +111,14 @@ class Sampler:
             "ext": np.tile(np.array([np.inf, -np.inf], dtype=np.float32), n * sp.ncut if sp.mode >= 2 else 1),
         }
 
-    def _kernel(self) -> Callable[..., None]:
-        """The ``ws`` kernel of every method (:data:`~mjws.workspace.kernel.METHODS`: one compile serves them all)."""
+    def _kernel(self, method: str = "uniform") -> Callable[..., None]:
+        """The ``ws`` kernel that draws ``method`` (:func:`~mjws.workspace.kernel.kernel_methods`: the uniform and
+        refinement draws share one compile)."""
         sp = self.sweep
-        return robot_kernel(self.robot, "ws", self.frame,
-                            lambda r, f: workspace_source(r, f, METHODS, sp.joint, sp.mode, sp.ncut))  # fmt: skip
+        methods = kernel_methods(method)
+        kind = "ws" if "uniform" in methods else "ws_" + "_".join(methods)
+        source = lambda r, f: workspace_source(r, f, methods, sp.joint, sp.mode, sp.ncut)  # noqa: E731
+        return robot_kernel(self.robot, kind, self.frame, source, attr="ws")
 
     def draw(
         self,
@@ -132,7 +135,7 @@ class Sampler:
         if self.client is not None:
             self._draw_on_cluster(n, method, capture, seeds)
             return
-        kernel = self._kernel()
+        kernel = self._kernel(method)
         mid = METHODS.index(method)
         start, stop = self.drawn, self.drawn + n
         per = -(-(stop - start) // self.threads)
