@@ -162,8 +162,8 @@ def test_griffe_extension_documents_constants_and_links_roles() -> None:
     sampling = pkg["workspace.sampling"].docstring.value
     assert "[`mjws.workspace.kernel.workspace_source`][mjws.workspace.kernel.workspace_source]" in sampling
     assert ":func:" not in sampling
-    kernel = pkg["workspace.kernel._reach_lines"].docstring.value  # a private helper names another
-    assert '<autoref identifier="mjws.workspace.kernel._reach_points" optional>' in kernel
+    kernel = pkg["workspace.reaches._reach_lines"].docstring.value  # a private helper names another
+    assert '<autoref identifier="mjws.workspace.reaches._reach_points" optional>' in kernel
 
 
 @pytest.mark.slow

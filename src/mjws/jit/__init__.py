@@ -8,6 +8,7 @@ here. Which module for what:
 * :mod:`~mjws.jit.kernels` — the ``fk``, Jacobian and cross-check kernels' sources and their callers;
 * :mod:`~mjws.jit.runtime` — loading a kernel module through the disk cache, threads, chunked runs;
 * :mod:`~mjws.jit.compiling` — compiling a kernel at mjws's optimisation level, once across processes;
+* :mod:`~mjws.jit.names` — single-assignment names for a kernel's temporaries (the same code, compiled faster);
 * :mod:`~mjws.jit.vectors` — the vector width (512 bits on AVX-512 CPUs), applied before numba is imported;
 * :mod:`~mjws.jit.ahead` — compiling a kernel that a run needs later in a child process meanwhile;
 * :mod:`~mjws.jit.diskcache` — the disk cache kept private: which folders and files may be used;

@@ -44,7 +44,7 @@ __all__ = [
     "jacobian_source",
 ]
 
-KERNEL_VERSION = "2"
+KERNEL_VERSION = "3"
 
 
 def header() -> list[str]:

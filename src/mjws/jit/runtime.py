@@ -40,6 +40,7 @@ from mjws.core.limits import MAX_THREADS
 from mjws.errors import ArgumentError, MjwsWarning
 from mjws.jit import diskcache
 from mjws.jit.compiling import OneCompile
+from mjws.jit.names import single_assignment
 from mjws.jit.vectors import configure_vectors
 
 if TYPE_CHECKING:
@@ -192,8 +193,12 @@ def _remove(path: Path) -> None:
             path.unlink()
 
 
-def kernel_module(source: str) -> ModuleType:
+def kernel_module(source: str, *, rename: bool = True) -> ModuleType:
     """Imports (writing it first if needed) the generated module with this exact source.
+
+    Its temporaries are given single-assignment names first (:func:`mjws.jit.names.single_assignment`: the same
+    code, a shorter compile); ``rename=False`` leaves them (for comparisons: the module is known by ``source``,
+    so give such a source a comment of its own).
 
     The module is compiled from ``source`` itself, never from a ``.pyc``; numba's cache files are used
     only when they are the current user's and well formed (:mod:`mjws.jit.diskcache`). A damaged or foreign
@@ -208,6 +213,8 @@ def kernel_module(source: str) -> ModuleType:
             return mod
         folder = _writable_cache()
         path = folder / f"{name}.py"
+        if rename:
+            source = single_assignment(source)
         _write_source(folder, path, source)
         if why := diskcache.private_subdir(folder, "__pycache__"):  # before numba looks into it
             _warn(f"kernel cache folder {folder / '__pycache__'} {why.removeprefix('it ')}; replaced it")
