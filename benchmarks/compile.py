@@ -47,8 +47,9 @@ def edited_spec(folder: Path) -> Path:
     return path
 
 
-def per_kernel(robot_arg: str) -> list[tuple[str, int, float, float, float]]:
-    """(kernel, source lines, seconds, type inference s, lowering s) of each kernel a default run compiles."""
+def per_kernel(robot_arg: str) -> list[tuple[str, int, float, float, float, float]]:
+    """(kernel, source lines, seconds, SSA s, type inference s, lowering s) of each kernel a default run compiles,
+    and of the dexterity map's and the cross-check's (a study's)."""
     from mjws.formats.load import as_robot
     from mjws.jit import runtime
     from mjws.jit.kernels import fk_source
@@ -70,13 +71,29 @@ def per_kernel(robot_arg: str) -> list[tuple[str, int, float, float, float]]:
     t0 = time.perf_counter()
     robot.fk(np.zeros((4, robot.dof)))
     rows.append(("fk", source.count("\n"), time.perf_counter() - t0, *_split(fn)))
+    # A study compiles these too: the dexterity map's kernel and the cross-check's.
+    from mjws.dexterity.sampling import dexterity_map
+    from mjws.formats.crosscheck import crosscheck
+
+    study = (("dx (dexterity map)", "dx", lambda: dexterity_map(robot, 1 << 12)),
+             ("cc (cross-check)", "cc", lambda: crosscheck(robot, samples=64, stepped_targets=0)))  # fmt: skip
+    for name, kind, run in study:
+        t0 = time.perf_counter()
+        run()
+        sec = time.perf_counter() - t0
+        key = next(k for k in runtime._by_robot[robot] if k[0].startswith(kind))
+        fn = runtime._by_robot[robot][key].fn
+        lines = Path(sys.modules[fn.py_func.__module__].__file__ or "").read_text().count("\n")
+        rows.append((name, lines, sec, *_split(fn)))
     return rows
 
 
-def _split(fn) -> tuple[float, float]:
+def _split(fn) -> tuple[float, float, float]:
+    """numba's seconds in SSA reconstruction, type inference and lowering (LLVM included) of a kernel's compile."""
     times = next(iter(fn.get_metadata().values()))["pipeline_times"]["nopython"]
     pick = {k.split("_", 1)[1]: v.run for k, v in times.items()}
-    return pick.get("nopython_type_inference", 0.0), pick.get("native_lowering", 0.0)
+    return (pick.get("reconstruct_ssa", 0.0), pick.get("nopython_type_inference", 0.0),
+            pick.get("native_lowering", 0.0))  # fmt: skip
 
 
 def cli(robot_arg: str, cache: Path, **env: str) -> float:
@@ -88,8 +105,8 @@ def cli(robot_arg: str, cache: Path, **env: str) -> float:
 
 def main() -> None:
     if len(sys.argv) > 2 and sys.argv[1] == "--per-kernel":  # the child that compiles each kernel alone
-        for name, lines, sec, typing, lowering in per_kernel(sys.argv[2]):
-            print(f"| {name} | {lines} | {sec:.2f} | {typing:.2f} | {lowering:.2f} |")
+        for name, lines, sec, ssa, typing, lowering in per_kernel(sys.argv[2]):
+            print(f"| {name} | {lines} | {sec:.2f} | {ssa:.2f} | {typing:.2f} | {lowering:.2f} |")
         return
     print(machine())
     print(f"CPU: {cpu_model()}")
@@ -97,8 +114,8 @@ def main() -> None:
         robots = sys.argv[1:] or ["ur5e", str(edited_spec(Path(tmp)))]
         for k, robot in enumerate(robots):
             label = Path(robot).stem if robot.endswith(".toml") else robot
-            print(f"\n## {label}\n\n{load()}\n\n| kernel | lines | compile s | type inference s | lowering s |")
-            print("|---|---:|---:|---:|---:|", flush=True)
+            print(f"\n## {label}\n\n{load()}\n\n| kernel | lines | compile s | SSA s | type inference s | lowering s |")
+            print("|---|---:|---:|---:|---:|---:|", flush=True)
             fresh = Path(tmp) / f"per-kernel-{k}"
             subprocess.run([sys.executable, __file__, "--per-kernel", robot], check=True,
                            env={**os.environ, "MJWS_CACHE_DIR": str(fresh), "MJWS_COMPILE_AHEAD": "0"})  # fmt: skip
