@@ -189,3 +189,38 @@ def test_compiled_kernels_give_the_same_bits_renamed_or_not(monkeypatch, tmp_pat
     files = {r: Path(runtime.kernel_module(fk_source(robot, None) + f"# rename={r}\n", rename=r).__file__ or "")
              for r in (False, True)}  # fmt: skip
     assert "__0 = " in files[True].read_text() and "__0 = " not in files[False].read_text()
+
+
+def test_the_workspace_kernels_written_out_extremes_are_numbas_min_and_max() -> None:
+    """The lanes' extremes the kernel writes out (``_extreme_lines``) against numba's ``min()``/``max()`` of the same
+    lanes, compiled side by side: NaN first, in the middle or absent, ties of -0.0 and 0.0 (the first kept), infinities.
+    Compared bit for bit (a NaN equals a NaN)."""
+    import numba
+
+    from mjws.workspace.kernel import _extreme_lines
+
+    n = 16
+    rows = [(f"out[{r}]", r * n, op) for r, op in enumerate("<><>")]
+    lines = _extreme_lines(rows, n)
+    source = "def mine(sc, out):\n" + "\n".join("    " + line for line in lines) + "\n"
+    source += "def numbas(sc, out):\n" + "".join(
+        f"    out[{r}] = sc[{r * n}:{(r + 1) * n}].{'min' if op == '<' else 'max'}()\n" for r, op in enumerate("<><>")
+    )
+    env: dict[str, object] = {"np": np}
+    exec(compile(source, "<extremes>", "exec"), env)
+    mine, numbas = numba.njit(env["mine"]), numba.njit(env["numbas"])
+    rng = np.random.default_rng(2)
+    cases = [rng.normal(size=4 * n) for _ in range(20)]
+    for k, case in enumerate(cases):
+        case[rng.integers(0, 4 * n, 3)] = [np.nan, 0.0, -0.0][k % 3] if k % 4 else np.inf
+        if k % 5 == 0:
+            case[: 4 * n : n] = -0.0 if k % 2 else np.nan  # the first lane of every row
+    cases.append(np.tile(np.r_[-0.0, 0.0], 2 * n))
+    cases.append(np.tile(np.r_[0.0, -0.0], 2 * n))
+    for case in cases:
+        a, b = np.zeros(4), np.zeros(4)
+        mine(case, a)
+        numbas(case, b)
+        nan = np.isnan(a)
+        assert np.array_equal(nan, np.isnan(b))
+        assert np.array_equal(a[~nan], b[~nan]) and np.array_equal(np.signbit(a[~nan]), np.signbit(b[~nan]))

@@ -183,15 +183,20 @@ def _switch(cases: list[tuple[int, list[str]]]) -> list[str]:
 
 def _farthest() -> list[str]:
     """Lines reducing the lanes to the farthest sample, ``best`` and ``best_i`` (ties to the lower index)."""
-    return [
-        "best = -1.0",
-        "best_i = -1",
-        f"for j in range({_B}):",
-        f"    b = {_row(0)}",
-        "    if b > best or (b == best and 0 <= si[j] < best_i):",
-        "        best = b",
-        "        best_i = si[j]",
-    ]
+    return ["best = -1.0", "best_i = -1", f"for j in range({_B}):", f"    b = {_row(0)}",
+            "    if b > best or (b == best and 0 <= si[j] < best_i):",
+            "        best = b", "        best_i = si[j]"]  # fmt: skip
+
+
+def _extreme_lines(rows: list[tuple[str, int, str]], n: int) -> list[str]:
+    """Lines setting each ``(target, start, op)``'s target to the minimum (``op`` ``"<"``) or maximum (``">"``) of
+    ``sc[start:start + n]``, all in one loop: numpy's ``min`` and ``max`` as numba defines them (the first NaN, else
+    the first of equal extremes), written out because numba compiles its own again in every new process (0.4 s)."""
+    out = [f"e{r} = sc[{start}]" for r, (_, start, _) in enumerate(rows)]
+    out.append(f"for j in range(1, {n}):")
+    for r, (_, start, op) in enumerate(rows):
+        out += [f"    v = sc[{start} + j]", f"    e{r} = v if (v != v or v {op} e{r}) and e{r} == e{r} else e{r}"]
+    return out + [f"{target} = e{r}" for r, (target, _, _) in enumerate(rows)]
 
 
 def _finish(dof: int, used: list[int], draw: list[str]) -> list[str]:
@@ -203,10 +208,9 @@ def _finish(dof: int, used: list[int], draw: list[str]) -> list[str]:
     names = dict(zip(_LANES, range(len(_LANES)), strict=True))
     unused = [k for k in range(dof) if k not in used]
     out = ["stats[0] = best", "stats[1] = best_i", "stats[8] = ncap", "stats[9] = over"]
-    for slot, name, how in ((2, "mnx", "min"), (3, "mny", "min"), (4, "mnz", "min"), (5, "mxx", "max"),
-                            (6, "mxy", "max"), (7, "mxz", "max"), (10, "rs2", "max"), (11, "rh2", "max"),
-                            (12, "rw2", "max"), (13, "rwh2", "max")):  # fmt: skip
-        out.append(f"stats[{slot}] = sc[{names[name] * _B}:{(names[name] + 1) * _B}].{how}()")
+    extremes = ((2, "mnx", "<"), (3, "mny", "<"), (4, "mnz", "<"), (5, "mxx", ">"), (6, "mxy", ">"),
+                (7, "mxz", ">"), (10, "rs2", ">"), (11, "rh2", ">"), (12, "rw2", ">"), (13, "rwh2", ">"))  # fmt: skip
+    out += _extreme_lines([(f"stats[{slot}]", names[name] * _B, op) for slot, name, op in extremes], _B)
     if not unused:
         return out
     return [
