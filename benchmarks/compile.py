@@ -50,39 +50,25 @@ def edited_spec(folder: Path) -> Path:
 def per_kernel(robot_arg: str) -> list[tuple[str, int, float, float, float, float]]:
     """(kernel, source lines, seconds, SSA s, type inference s, lowering s) of each kernel a default run compiles,
     and of the dexterity map's and the cross-check's (a study's)."""
+    from mjws.dexterity.sampling import dexterity_map
+    from mjws.formats.crosscheck import crosscheck
     from mjws.formats.load import as_robot
     from mjws.jit import runtime
-    from mjws.jit.kernels import fk_source
-    from mjws.workspace.kernel import kernel_methods, workspace_source
     from mjws.workspace.sampler import Sampler
 
     robot = as_robot(Path(robot_arg) if robot_arg.endswith(".toml") else robot_arg)
     s = Sampler(robot, None, 0, 0.02, capture=True)
-    sp = s.sweep
     rows = []
-    source = workspace_source(robot, None, kernel_methods("refine"), sp.joint, sp.mode, sp.ncut)
-    fn = runtime.kernel_module(source).ws
-    t0 = time.perf_counter()
-    s.draw(1 << 12, "uniform", capture=True)  # compiles on the first call
-    rows.append(("ws (the uniform and refinement draws)", source.count("\n"), time.perf_counter() - t0,
-                 *_split(fn)))  # fmt: skip
-    source = fk_source(robot, None)
-    fn = runtime.kernel_module(source).fk
-    t0 = time.perf_counter()
-    robot.fk(np.zeros((4, robot.dof)))
-    rows.append(("fk", source.count("\n"), time.perf_counter() - t0, *_split(fn)))
-    # A study compiles these too: the dexterity map's kernel and the cross-check's.
-    from mjws.dexterity.sampling import dexterity_map
-    from mjws.formats.crosscheck import crosscheck
-
-    study = (("dx (dexterity map)", "dx", lambda: dexterity_map(robot, 1 << 12)),
-             ("cc (cross-check)", "cc", lambda: crosscheck(robot, samples=64, stepped_targets=0)))  # fmt: skip
-    for name, kind, run in study:
+    # A default run's kernels; a study compiles the dexterity map's and the cross-check's too.
+    kernels = (("ws (the uniform and refinement draws)", "ws", lambda: s.draw(1 << 12, "uniform", capture=True)),
+               ("fk", "fk", lambda: robot.fk(np.zeros((4, robot.dof)))),
+               ("dx (dexterity map)", "dx", lambda: dexterity_map(robot, 1 << 12)),
+               ("cc (cross-check)", "cc", lambda: crosscheck(robot, samples=64, stepped_targets=0)))  # fmt: skip
+    for name, kind, run in kernels:
         t0 = time.perf_counter()
-        run()
+        run()  # compiles on the first call
         sec = time.perf_counter() - t0
-        key = next(k for k in runtime._by_robot[robot] if k[0].startswith(kind))
-        fn = runtime._by_robot[robot][key].fn
+        fn = runtime._by_robot[robot][next(k for k in runtime._by_robot[robot] if k[0].startswith(kind))].fn
         lines = Path(sys.modules[fn.py_func.__module__].__file__ or "").read_text().count("\n")
         rows.append((name, lines, sec, *_split(fn)))
     return rows

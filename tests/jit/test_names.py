@@ -51,10 +51,12 @@ def f(x, out):
 """
 
 
-def _run(source: str, name: str, *args: object) -> None:
+def _function(source: str, name: str):  # type: ignore[no-untyped-def]
+    """Function ``name`` of ``source`` run as a module (``np`` in scope); a generated kernel's plain-Python function
+    (its ``py_func``: not compiled, and not cached, as ``<kernel>`` has no file)."""
     env: dict[str, object] = {"np": np}
-    exec(compile(source, "<kernel>", "exec"), env)
-    env[name](*args)  # type: ignore[operator]
+    exec(compile(source.replace("cache=True", "cache=False"), "<kernel>", "exec"), env)
+    return getattr(env[name], "py_func", env[name])
 
 
 def test_each_definition_of_a_block_local_temporary_gets_its_own_name() -> None:
@@ -64,8 +66,8 @@ def test_each_definition_of_a_block_local_temporary_gets_its_own_name() -> None:
     assert "dtype__0 = v__0[0] + 3.0" in out and "np.zeros(n__0, dtype=np.float64)" in out  # a keyword: no name
     x = np.array([0.3, 0.9, -1.7])
     want, got = np.zeros(10), np.zeros(10)
-    _run(HAND_MADE, "f", x, want)
-    _run(out, "f", x, got)
+    _function(HAND_MADE, "f")(x, want)
+    _function(out, "f")(x, got)
     assert np.array_equal(want, got) and np.count_nonzero(want) >= 9
 
 
@@ -96,13 +98,6 @@ def test_source_that_already_has_renamed_names_is_left_alone() -> None:
     assert single_assignment(plain) == plain  # nothing to rename
 
 
-def _py(source: str, attr: str):  # type: ignore[no-untyped-def]
-    """The plain-Python function of a generated kernel (not compiled)."""
-    env: dict[str, object] = {}
-    exec(compile(source.replace("cache=True", "cache=False"), "<kernel>", "exec"), env)
-    return env[attr].py_func  # type: ignore[attr-defined]
-
-
 @pytest.mark.parametrize("name", ["wam7", "gen3"])
 def test_renamed_fk_and_jacobian_compute_what_the_generated_code_computes(name: str) -> None:
     """Run as plain Python (no compiler, no fused multiply-add): the same numbers, exactly."""
@@ -117,7 +112,7 @@ def test_renamed_fk_and_jacobian_compute_what_the_generated_code_computes(name: 
             attr = "fk" if size == 16 else "jac"
             with warnings.catch_warnings():  # the block's unused lanes hold whatever np.empty gave
                 warnings.simplefilter("ignore", RuntimeWarning)
-                _py(text, attr)(q, out, 0, 40)
+                _function(text, attr)(q, out, 0, 40)
             outs.append(out)
         assert np.array_equal(outs[0], outs[1]) and np.abs(outs[0]).max() > 0.1
 
@@ -131,7 +126,7 @@ def test_renamed_workspace_kernel_computes_what_the_generated_code_computes(monk
         s = sampler_mod.Sampler(robot, None, 5, 0.05, threads=1)
         sp = s.sweep
         source = workspace_source(robot, None, kernel_methods("refine"), sp.joint, sp.mode, sp.ncut)
-        fn = _py(single_assignment(source) if rename else source, "ws")
+        fn = _function(single_assignment(source) if rename else source, "ws")
         monkeypatch.setattr(s, "_kernel", lambda *_, _fn=fn: _fn)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # numpy scalars wrap (the counters are mod 2^64)
@@ -206,9 +201,7 @@ def test_the_workspace_kernels_written_out_extremes_are_numbas_min_and_max() -> 
     source += "def numbas(sc, out):\n" + "".join(
         f"    out[{r}] = sc[{r * n}:{(r + 1) * n}].{'min' if op == '<' else 'max'}()\n" for r, op in enumerate("<><>")
     )
-    env: dict[str, object] = {"np": np}
-    exec(compile(source, "<extremes>", "exec"), env)
-    mine, numbas = numba.njit(env["mine"]), numba.njit(env["numbas"])
+    mine, numbas = numba.njit(_function(source, "mine")), numba.njit(_function(source, "numbas"))
     rng = np.random.default_rng(2)
     cases = [rng.normal(size=4 * n) for _ in range(20)]
     for k, case in enumerate(cases):

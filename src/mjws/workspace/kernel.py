@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Collection
 from typing import TYPE_CHECKING
 
 from mjws.jit import streams
@@ -120,7 +121,7 @@ def _sweep_scatter(mode: int, ncut: int) -> list[str]:
     return out
 
 
-def _draw(robot: Robot, method: str, seed: str | None = None, joints: set[int] | None = None) -> list[str]:
+def _draw(robot: Robot, method: str, seed: str | None = None, joints: Collection[int] | None = None) -> list[str]:
     """Lines drawing ``x0 … x{dof-1}`` of sample ``i`` (the limits and steps hoisted to ``lo_k``, ``span_k``,
     ``sig_k``); only ``joints`` if given (each joint has its own counters, so the others do not change).
     ``seed``: for ``"perturb"`` in the first loop, the source of joint k of the sample's seed configuration
@@ -182,9 +183,9 @@ def _switch(cases: list[tuple[int, list[str]]]) -> list[str]:
 
 
 def _farthest() -> list[str]:
-    """Lines reducing the lanes to the farthest sample, ``best`` and ``best_i`` (ties to the lower index)."""
-    return ["best = -1.0", "best_i = -1", f"for j in range({_B}):", f"    b = {_row(0)}",
-            "    if b > best or (b == best and 0 <= si[j] < best_i):",
+    """Lines reducing the lanes to the farthest sample, ``best`` and ``best_i`` (ties to the lower index; both
+    start at -1 before the first block)."""
+    return [f"for j in range({_B}):", f"    b = {_row(0)}", "    if b > best or (b == best and 0 <= si[j] < best_i):",
             "        best = b", "        best_i = si[j]"]  # fmt: skip
 
 
@@ -199,14 +200,13 @@ def _extreme_lines(rows: list[tuple[str, int, str]], n: int) -> list[str]:
     return out + [f"{target} = e{r}" for r, (target, _, _) in enumerate(rows)]
 
 
-def _finish(dof: int, used: list[int], draw: list[str]) -> list[str]:
+def _finish(dof: int, unused: list[int], draw: list[str]) -> list[str]:
     """Lines after the blocks: ``stats`` written, and the configurations of the captures and the farthest
     sample completed. Their joints that the arithmetic uses were kept when drawn (a capture's in ``cap_q``, the
     farthest's drawn again through the block's draw); ``draw`` draws the others from the sample's index (kept
     in the capture's first such slot, exact in a float below 2^53). So each method's draw is in the kernel once,
     a smaller kernel, which compiles faster."""
     names = dict(zip(_LANES, range(len(_LANES)), strict=True))
-    unused = [k for k in range(dof) if k not in used]
     out = ["stats[0] = best", "stats[1] = best_i", "stats[8] = ncap", "stats[9] = over"]
     extremes = ((2, "mnx", "<"), (3, "mny", "<"), (4, "mnz", "<"), (5, "mxx", ">"), (6, "mxy", ">"),
                 (7, "mxz", ">"), (10, "rs2", ">"), (11, "rh2", ">"), (12, "rw2", ">"), (13, "rwh2", ">"))  # fmt: skip
@@ -285,7 +285,7 @@ def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, .
 
     def drawloop(how: str) -> list[str]:
         return [*(gather if how == "perturb" else []), "for j in range(m):", "    i = i0 + j",
-                *indent(_draw(robot, how, f"sc[{nrows * B} + {{k}} * {B} + j]", set(used)), 4),
+                *indent(_draw(robot, how, f"sc[{nrows * B} + {{k}} * {B} + j]", used), 4),
                 *[f"    sc[{(xrow + k) * B} + j] = x{k}" for k in used]]  # fmt: skip
 
     body = [f"x{k} = sc[{(xrow + k) * B} + j]" for k in used] + body
@@ -348,8 +348,6 @@ def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, .
         "                        ncap += 1",
         "                    else:",
         "                        over = 1",
-        *indent(
-            _finish(dof, used, _switch([(METHODS.index(m), _draw(robot, m, None, set(unused))) for m in methods])), 4
-        ),
+        *indent(_finish(dof, unused, _switch([(METHODS.index(m), _draw(robot, m, None, unused)) for m in methods])), 4),
     ]
     return "\n".join(lines) + "\n"
