@@ -7,7 +7,8 @@ Uses the kinematics, the fused kernel it generates (:mod:`~mjws.workspace.kernel
 * :mod:`~mjws.workspace.sampler` — the threaded (or Dask) sampler behind it;
 * :mod:`~mjws.workspace.kernel` — the fused kernel's source: draw → chain → voxel, reaches, sweep cells;
   :mod:`~mjws.workspace.reaches` — its reach statistics' lines; :mod:`~mjws.workspace.indices` — its scratch
-  layout and voxel and cell indices (integers, or floats on CPUs without AVX-512DQ);
+  layout and voxel and cell indices (integers, or floats on CPUs without AVX-512DQ:
+  :func:`~mjws.workspace.kernel.default_floats`);
 * :mod:`~mjws.workspace.grid` — the voxel grid; :mod:`~mjws.workspace.convergence` — when to stop;
 * :mod:`~mjws.workspace.continuum` — the volume of the workspace itself, with its error;
 * :mod:`~mjws.workspace.collisions` — configurations in contact rejected (MuJoCo);

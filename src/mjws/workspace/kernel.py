@@ -46,7 +46,7 @@ from mjws.workspace.reaches import _reach_lines, _reach_points
 if TYPE_CHECKING:
     from mjws.kinematics.robot import Robot
 
-__all__ = ["METHODS", "WS_STATS", "kernel_methods", "workspace_source"]
+__all__ = ["METHODS", "WS_STATS", "default_floats", "kernel_methods", "workspace_source"]
 
 #: The draws a ``ws`` kernel can hold; its last argument ``mid`` picks one by its index here.
 METHODS = ("uniform", "perturb", "kronecker")
@@ -205,6 +205,16 @@ def _finish(dof: int, unused: list[int], draw: list[str]) -> list[str]:
     ]
 
 
+def default_floats(mode: int, plain: bool) -> bool:
+    """Whether a kernel of sweep ``mode`` keeps its indices in floats by default: where the CPU the kernels are
+    compiled for has no AVX-512DQ (:func:`mjws.jit.vectors.wide_integers`), except a partial turn's kernel (mode 2)
+    stored plainly (``plain``: AMD before Zen 4). Measured on a Zen 3 (docs/performance.md, Code for CPUs without
+    AVX-512), one sampler, the kernels interleaved: with plain stores the integer indices ran a partial turn's
+    kernel 1.13–1.25× faster than the float ones (WAM, Panda, iiwa 14; the WAM's refinement 1.16×), while a full
+    turn's ran as fast or 1.1× slower (UR5e, Smokie)."""
+    return not vectors.wide_integers() and not (plain and mode == 2)
+
+
 def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, ...] = METHODS, sweep: int = -1,
                      mode: int = 0, ncut: int = 1, floats: bool | None = None, plain: bool | None = None,
                      ) -> str:  # fmt: skip
@@ -240,19 +250,19 @@ def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, .
     :data:`WS_STATS` numbers followed by the configuration of the sample farthest from ``center``.
 
     ``floats``: whether the arithmetic loop keeps the voxel and cell indices in floats (:func:`_index`; the same
-    integers); by default where :func:`mjws.jit.vectors.wide_integers` is false. ``plain``: whether it stores its
-    lanes so that LLVM makes no masked stores of them (:func:`_lane_lines`); by default where
-    :func:`mjws.jit.vectors.slow_masked_stores`. Either way the same numbers.
+    integers); by default as :func:`default_floats` says. ``plain``: whether it stores its lanes so that LLVM makes
+    no masked stores of them (:func:`_lane_lines`); by default where :func:`mjws.jit.vectors.slow_masked_stores`.
+    Either way the same numbers.
     """
-    if floats is None:
-        floats = not vectors.wide_integers()
+    if sweep < 0:
+        mode = 0
     if plain is None:
         plain = vectors.slow_masked_stores()
+    if floats is None:
+        floats = default_floats(mode, plain)
     dof = robot.dof
     B = _B
     methods = (method,) if isinstance(method, str) else tuple(method)
-    if sweep < 0:
-        mode = 0
     # Points only, each carried back joint by joint (no frame's rotation is ever formed).
     chain, points = points_code(robot, _reach_points(robot, frame), [f"x{k}" for k in range(dof)])
     nrows = _ang(floats) + (ncut if mode == 2 else 1)
