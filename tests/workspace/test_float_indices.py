@@ -2,8 +2,8 @@
 
 Without AVX-512DQ the kernel keeps its voxel and sweep-cell indices in floats (:func:`mjws.jit.vecmath.index_line`):
 AVX2 has no vector conversion to 64-bit integers, nor their multiplies and extremes. On AMD's cores before Zen 4 it
-also stores its lanes so that LLVM makes no masked stores (:func:`mjws.workspace.indices._lane_lines`), and there a
-partial turn's kernel keeps integer indices (:func:`mjws.workspace.kernel.default_floats`: measured faster). Every
+also stores its lanes so that LLVM makes no masked stores (:func:`mjws.workspace.indices._lane_lines`), and there it
+keeps integer indices (:func:`mjws.workspace.kernel.default_floats`: measured faster on a Zen 3). Every
 variant is compiled here, whatever the CPU, and compared bit for bit with the integer, masked one on the grid, the
 statistics, the captures and the sweep cells of every sweep kind.
 """
@@ -53,7 +53,7 @@ def test_float_indices_and_plain_stores_give_the_bits_of_integer_indices(name: s
         return [s.counts(), s.best_q, s.mn, s.mx, s.reach2, *caps, *cells]
 
     ints = run(False)
-    # (integer indices with plain stores: a partial turn's kernel on AMD before Zen 4)
+    # (integer indices with plain stores: AMD before Zen 4)
     for other in (run(True), run(True, plain=True), run(False, plain=True)):
         assert len(ints) == len(other) > 7
         assert all(a.dtype == b.dtype and np.array_equal(a, b) for a, b in zip(ints, other, strict=True))
@@ -145,26 +145,24 @@ def test_the_paths_are_chosen_from_numbas_target(name, features, floats, plain, 
 
 @pytest.mark.parametrize("name", ["partial turn", "full turn", "slide"])
 def test_the_default_path_follows_the_cpu(name: str) -> None:
-    """Floats only where the target has no AVX-512DQ (read from numba's features, as the kernels compile), but for a
-    partial turn's kernel where it also stores plainly; plain stores only on AMD's cores before Zen 4, which have
-    none."""
+    """Floats only where the target has no AVX-512DQ (read from numba's features, as the kernels compile) and stores
+    masked; plain stores only on AMD's cores before Zen 4, which have no AVX-512 (there: integers, plain)."""
     robot = _ROBOTS[name]()
     sp = sampler_mod.Sampler(robot, None, 0, 0.03).sweep
     source = workspace_source(robot, None, ("uniform",), sp.joint, sp.mode, sp.ncut)
     plain = vectors.slow_masked_stores()
-    assert ("np.floor(min(" in source) == (not vectors.wide_integers() and not (plain and sp.mode == 2))
+    assert ("np.floor(min(" in source) == (not vectors.wide_integers() and not plain)
     assert (" * one" in source) == plain
     assert not (vectors.wide_integers() and plain)
 
 
-@pytest.mark.parametrize(("wide", "plain", "mode", "floats"),
-                         [(True, False, 2, False), (True, False, 1, False), (False, False, 2, True),
-                          (False, False, 1, True), (False, True, 2, False), (False, True, 1, True),
-                          (False, True, 3, True), (False, True, 0, True)])  # fmt: skip
-def test_a_partial_turn_keeps_integer_indices_where_its_stores_are_plain(wide, plain, mode, floats, monkeypatch):
-    """The rule of :func:`mjws.workspace.kernel.default_floats`, on every combination that occurs (measured on a Zen 3:
-    integer indices were faster for a partial turn's kernel stored plainly, floats for the others)."""
+@pytest.mark.parametrize(
+    ("wide", "plain", "floats"), [(True, False, False), (False, False, True), (False, True, False)]
+)
+def test_integer_indices_where_the_stores_are_plain(wide: bool, plain: bool, floats: bool, monkeypatch) -> None:
+    """The rule of :func:`mjws.workspace.kernel.default_floats` on each combination that occurs: AVX-512DQ, an AVX2 CPU
+    with fast masked stores (Intel's), AMD before Zen 4 (measured on a Zen 3: integers with plain stores fastest)."""
     from mjws.workspace import kernel
 
     monkeypatch.setattr(kernel.vectors, "wide_integers", lambda: wide)
-    assert kernel.default_floats(mode, plain) is floats
+    assert kernel.default_floats(plain) is floats

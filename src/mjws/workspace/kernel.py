@@ -205,14 +205,14 @@ def _finish(dof: int, unused: list[int], draw: list[str]) -> list[str]:
     ]
 
 
-def default_floats(mode: int, plain: bool) -> bool:
-    """Whether a kernel of sweep ``mode`` keeps its indices in floats by default: where the CPU the kernels are
-    compiled for has no AVX-512DQ (:func:`mjws.jit.vectors.wide_integers`), except a partial turn's kernel (mode 2)
-    stored plainly (``plain``: AMD before Zen 4). Measured on a Zen 3 (docs/performance.md, Code for CPUs without
-    AVX-512), one sampler, the kernels interleaved: with plain stores the integer indices ran a partial turn's
-    kernel 1.13–1.25× faster than the float ones (WAM, Panda, iiwa 14; the WAM's refinement 1.16×), while a full
-    turn's ran as fast or 1.1× slower (UR5e, Smokie)."""
-    return not vectors.wide_integers() and not (plain and mode == 2)
+def default_floats(plain: bool) -> bool:
+    """Whether the kernel keeps its indices in floats by default: where the CPU the kernels are
+    compiled for has no AVX-512DQ (:func:`mjws.jit.vectors.wide_integers`) and its lanes are stored masked (``plain``
+    false: not AMD before Zen 4). Measured on a Zen 3 (``benchmarks/variants.py``; docs/performance.md, On a real
+    AVX2 CPU), one sampler, the variants interleaved: with plain stores the integer indices ran a partial turn's
+    kernel 1.13–1.7× faster than float ones (WAM, Panda, iiwa 14; refinement rounds too), and a full turn's within
+    the noise of them (UR5e, Smokie: 0.87–1.13× in five runs)."""
+    return not vectors.wide_integers() and not plain
 
 
 def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, ...] = METHODS, sweep: int = -1,
@@ -259,7 +259,7 @@ def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, .
     if plain is None:
         plain = vectors.slow_masked_stores()
     if floats is None:
-        floats = default_floats(mode, plain)
+        floats = default_floats(plain)
     dof = robot.dof
     B = _B
     methods = (method,) if isinstance(method, str) else tuple(method)
