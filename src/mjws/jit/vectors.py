@@ -95,7 +95,7 @@ def target() -> tuple[str, str]:
 def wide_integers() -> bool:
     """Whether the CPU the kernels are compiled for converts doubles to 64-bit integers, and multiplies and compares
     those, in vectors (AVX-512DQ's ``vcvttpd2qq``, ``vpmullq``, ``vpminsq``): without, LLVM converts each lane alone,
-    so the workspace kernel keeps its indices in floats there, but where its stores are plain (AMD before Zen 4:
+    so the workspace kernel keeps its indices in floats there, except where its stores are plain (AMD before Zen 4:
     :func:`mjws.workspace.kernel.default_floats`, measured).
     Read from numba's :func:`target`."""
     return "+avx512dq" in target()[1].split(",")
