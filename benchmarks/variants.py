@@ -54,7 +54,7 @@ def rates(robot: mjws.Robot, method: str, rounds: int, n: int = 1 << 24) -> dict
 
 def main() -> None:
     rerun_as_avx2_code()
-    args = [a for a in sys.argv[1:] if not a.startswith("--avx2-code")]
+    args = sys.argv[1:]  # (without --avx2-code: rerun_as_avx2_code has run this again without it, or exited)
     rounds = 6
     if "--rounds" in args:
         i = args.index("--rounds")
@@ -64,10 +64,10 @@ def main() -> None:
     print(f"# Workspace kernel variants, 2 cm voxels; {machine()}\n")
     print("| robot, draw | " + " | ".join(VARIANTS) + " |")
     print("|---|" + "---:|" * len(VARIANTS))
+    plain = vectors.slow_masked_stores()
+    default = next(k for k, v in VARIANTS.items() if v == (default_floats(plain), plain))
     for name in names:
         robot = mjws.load_robot(name)
-        plain = vectors.slow_masked_stores()
-        default = next(k for k, v in VARIANTS.items() if v == (default_floats(plain), plain))
         for method in ("uniform", "perturb"):
             r = rates(robot, method, rounds)
             cells = [f"{v:.3g}/s ({v / r[default]:.2f}×){' (default)' if k == default else ''}" for k, v in r.items()]

@@ -20,7 +20,7 @@ from helpers import FULL, PART, box, shell
 from mjws.jit import runtime, vectors
 from mjws.jit.vecmath import index_line as _index
 from mjws.workspace import sampler as sampler_mod
-from mjws.workspace.kernel import kernel_methods, workspace_source
+from mjws.workspace.kernel import default_floats, kernel_methods, workspace_source
 
 _ROBOTS = {
     "partial turn": lambda: shell(PART),  # mode 2: angle cuts
@@ -122,12 +122,12 @@ def test_a_float_index_is_the_clamped_integer_of_every_finite_value() -> None:
 
 
 @pytest.mark.parametrize(
-    ("name", "features", "floats", "plain"),
-    [("znver2", "+avx2,+fma,-avx512f,-avx512dq", True, True), ("znver3", "+avx2,+fma", True, True),
-     ("haswell", "+avx2,+fma", True, False), ("znver4", "+avx2,+avx512f,+avx512dq", False, False),
-     ("skylake-avx512", "+avx2,+avx512f,+avx512dq", False, False), ("generic", "", True, False)],
+    ("name", "features", "wide", "plain"),
+    [("znver2", "+avx2,+fma,-avx512f,-avx512dq", False, True), ("znver3", "+avx2,+fma", False, True),
+     ("haswell", "+avx2,+fma", False, False), ("znver4", "+avx2,+avx512f,+avx512dq", True, False),
+     ("skylake-avx512", "+avx2,+avx512f,+avx512dq", True, False), ("generic", "", False, False)],
 )  # fmt: skip
-def test_the_paths_are_chosen_from_numbas_target(name, features, floats, plain, monkeypatch) -> None:
+def test_the_paths_are_chosen_from_numbas_target(name, features, wide, plain, monkeypatch) -> None:
     """From numba's target CPU as the kernels compile (``NUMBA_CPU_NAME``/``NUMBA_CPU_FEATURES``; an empty feature
     string is no features, not the host's)."""
     from numba.core import config
@@ -137,7 +137,7 @@ def test_the_paths_are_chosen_from_numbas_target(name, features, floats, plain, 
     vectors.wide_integers.cache_clear()
     vectors.slow_masked_stores.cache_clear()
     try:
-        assert (vectors.wide_integers(), vectors.slow_masked_stores()) == (not floats, plain)
+        assert (vectors.wide_integers(), vectors.slow_masked_stores()) == (wide, plain)
     finally:
         vectors.wide_integers.cache_clear()
         vectors.slow_masked_stores.cache_clear()
@@ -151,7 +151,7 @@ def test_the_default_path_follows_the_cpu(name: str) -> None:
     sp = sampler_mod.Sampler(robot, None, 0, 0.03).sweep
     source = workspace_source(robot, None, ("uniform",), sp.joint, sp.mode, sp.ncut)
     plain = vectors.slow_masked_stores()
-    assert ("np.floor(min(" in source) == (not vectors.wide_integers() and not plain)
+    assert ("np.floor(min(" in source) == default_floats(plain)  # (the rule itself: the next test)
     assert (" * one" in source) == plain
     assert not (vectors.wide_integers() and plain)
 
@@ -165,4 +165,4 @@ def test_integer_indices_where_the_stores_are_plain(wide: bool, plain: bool, flo
     from mjws.workspace import kernel
 
     monkeypatch.setattr(kernel.vectors, "wide_integers", lambda: wide)
-    assert kernel.default_floats(plain) is floats
+    assert default_floats(plain) is floats

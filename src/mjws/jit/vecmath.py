@@ -75,8 +75,9 @@ def index_line(name: str, x: str, n: str, floats: bool, clamp_low: bool = True) 
     below 2^53, and so are the flat indices made of them; ``{n}_top`` must hold ``float(n - 1)``): a vectorised
     loop then needs no conversion to 64-bit integers, nor their multiplies and extremes, which AVX2 has not in
     vectors (LLVM converts each lane alone); a scalar loop converts the flat index, once. A NaN gives 0 on the float
-    path (``max(0.0, nan)`` is 0.0). The kernels use floats where :func:`mjws.jit.vectors.wide_integers` is false
-    (with AVX-512DQ the integer code is as fast or faster)."""
+    path (``max(0.0, nan)`` is 0.0). The workspace kernel uses floats where
+    :func:`mjws.workspace.kernel.default_floats` says (with AVX-512DQ the integer code is as fast or faster, and so it
+    was on a Zen 3 with plain stores)."""
     if floats:
         return f"{name} = np.floor(min({n}_top, max(0.0, {x})))"
     return f"{name} = min(max(int({x}), 0), {n} - 1)" if clamp_low else f"{name} = min(int({x}), {n} - 1)"

@@ -3,13 +3,15 @@ their lines, and how it indexes a sample's voxel and sweep cell and where its ar
 scatter loop.
 
 Two paths, the same integers: where the CPU the kernels compile for has AVX-512DQ
-(:func:`mjws.jit.vectors.wide_integers`), 64-bit integers, converted, multiplied and clamped in vectors, in rows 2
-(voxel) and 1 (cell) of the kernel's integer scratch ``si``; elsewhere (AVX2; also ARM, unmeasured there) floats,
-in the two rows of its float scratch ``sc`` after the lanes, the angles after them. AVX2 has no vector conversion to
-64-bit integers, nor their multiplies and extremes: LLVM converted each lane alone, 20 scalar conversions with their
-shuffles and three emulated multiplies per 4 samples of the WAM, a sixth of its main loop's instructions (729 → 606,
-stack spills 151 → 127; docs/performance.md, Code for CPUs without AVX-512). With AVX-512DQ the integer code
-stays: its source is the one of 0.3.4, and its speed was not worse.
+(:func:`mjws.jit.vectors.wide_integers`), and on AMD's cores before Zen 4, whose lanes are stored plainly
+(:func:`mjws.workspace.kernel.default_floats`), 64-bit integers, converted, multiplied and clamped in vectors, in
+rows 2 (voxel) and 1 (cell) of the kernel's integer scratch ``si``; elsewhere (Intel's AVX2; also ARM, unmeasured
+there) floats, in the two rows of its float scratch ``sc`` after the lanes, the angles after them. AVX2 has no
+vector conversion to 64-bit integers, nor their multiplies and extremes: LLVM converted each lane alone, 20 scalar
+conversions with their shuffles and three emulated multiplies per 4 samples of the WAM, a sixth of its main loop's
+instructions (729 → 606, stack spills 151 → 127; docs/performance.md, Code for CPUs without AVX-512). With AVX-512DQ
+the integer code stays: its source is the one of 0.3.4, and its speed was not worse; on a Zen 3 the integer code
+with plain stores was faster than the float code (docs/performance.md, On a real AVX2 CPU).
 """
 
 from __future__ import annotations
@@ -77,8 +79,9 @@ def _lane_lines(floats: bool = False, plain: bool = False) -> list[str]:
     (uops.info): the WAM's main loop had 12 of them per 4 samples, 504 µops against some 600 for the rest. So with
     ``plain`` (:func:`mjws.jit.vectors.slow_masked_stores`) the stored value is the select times ``one``, and the
     index's plus ``zero``: 1.0 and 0, but read at run time (from the sweep joint's direction, ±1), so LLVM cannot
-    drop them: plain stores, the same bits (x·1.0 is x, -0.0 and all). Not elsewhere: a masked store is cheap there
-    (Intel: 3 µops), and on a Zen 4 running AVX2 code the multiplies cost up to 15 % of the WAM's rate."""
+    drop them: plain stores, the same bits (x·1.0 is x, -0.0 and all); measured on a Zen 3, a loop of such stores
+    took 0.12 ns per element against 0.50 masked. Not elsewhere: a masked store is cheap there (Intel: 3 µops), and
+    on a Zen 4 running AVX2 code the multiplies cost up to 15 % of the WAM's rate."""
     row = {name: _row(r) for r, name in enumerate(_LANES)}
     keep, keep_i = (" * one", " + zero") if plain else ("", "")
 
