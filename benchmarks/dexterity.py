@@ -1,12 +1,15 @@
 """Dexterity map: kernel throughput against a numpy baseline, build time, and accuracy against IK.
 
     .venv/bin/python benchmarks/dexterity.py [--throughput] [--avx2-code[=CPU]] [ROBOT ...]  (default: ur5e smokie wam7)
+    .venv/bin/python benchmarks/dexterity.py --fold [ROBOT ...]  (default: panda iiwa14 wam7)
 
 Baseline: the numpy DH chain of benchmarks/fk.py with the same orientation binning in numpy
 (`OrientationBins.cells_of`) and `np.unique` over (voxel, cell), on 2e5 samples. Accuracy: RM4D's
 protocol — 3000 poses uniform in the reach cylinder about joint 1's axis with uniform random
 orientations; the truth is `solve_ik` success (1 mm / 1°). The poses are seed 1's (the query margin
-was chosen on seed 0's). Build times at the default 5 cm and at 2 cm cells.
+was chosen on seed 0's). Build times at the default 5 cm and at 2 cm cells. ``--fold``: a partial turn's
+sector fold (`sectors_to_voxels`) against the fold sector by sector that defines it, in `dexterity_map(robot, 4096)`
+at the defaults (the fold's cost dominates so few samples), interleaved.
 """
 
 from __future__ import annotations
@@ -56,7 +59,32 @@ def kernel_rate(robot: mjws.Robot, n: int = 10_000_000) -> float:
     return 2 * n / (t3 - t1)
 
 
+def fold_times(names: list[str], rounds: int = 3) -> None:
+    """Interleaved `dexterity_map(robot, 4096)` times with the cyclic-run fold and with the fold sector by sector."""
+    from mjws.dexterity import cells
+
+    runs = cells._windows
+    print(f"# Sector fold, dexterity_map(robot, 4096) at the defaults, best of {rounds} interleaved; {machine()}\n")
+    print("| robot | sector by sector (s) | cyclic runs (s) | × |")
+    print("|---|---:|---:|---:|")
+    for name in names:
+        robot = mjws.load_robot(name)
+        dexterity_map(robot, 4096)  # compile
+        best = {"loop": float("inf"), "runs": float("inf")}
+        try:
+            for _ in range(rounds):
+                for mode in best:
+                    cells._windows = (lambda *a: None) if mode == "loop" else runs  # type: ignore[assignment]
+                    best[mode] = min(best[mode], best_of(lambda r=robot: dexterity_map(r, 4096), 1))
+        finally:
+            cells._windows = runs
+        print(f"| {name} | {best['loop']:.2f} | {best['runs']:.2f} | {best['loop'] / best['runs']:.1f} |", flush=True)
+
+
 def main() -> None:
+    if "--fold" in sys.argv:
+        fold_times([a for a in sys.argv[1:] if not a.startswith("--")] or ["panda", "iiwa14", "wam7"])
+        return
     rerun_as_avx2_code()
     names = [a for a in sys.argv[1:] if not a.startswith("--")] or ["ur5e", "smokie", "wam7"]
     ur5e, wam = mjws.load_robot("ur5e"), mjws.load_robot("wam7")

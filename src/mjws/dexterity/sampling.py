@@ -91,11 +91,14 @@ def dexterity_map(
     part = orientation_bins(int(directions), int(rolls))
     nw = (part.cells + 63) // 64
     threads = num_threads()
+    # A partial turn's fold (sectors_to_voxels) writes the voxel map and works in one copy of the sector cells.
     out_cells = geo.shape[0] * geo.shape[1] * geo.shape[2] if layout == "sectors" else 0
-    need = (threads * size + out_cells) * (nw * 8 + 44)  # bits, and hits/manipulability/condition per cell
+    copies = threads + (layout == "sectors")
+    holders = f"{threads} threads" + (" + the fold's copy" if layout == "sectors" else "")
+    need = (copies * size + out_cells) * (nw * 8 + 44)  # bits, and hits/manipulability/condition per cell
     check_memory(
         need,
-        f"a {voxel:g} m map of {part.cells} orientation cells ({threads} threads × {size} cells × {nw * 8 + 44} B)",
+        f"a {voxel:g} m map of {part.cells} orientation cells ({holders} × {size} cells × {nw * 8 + 44} B)",
         "use a larger voxel, fewer directions or rolls, or fewer threads (MJWS_NUM_THREADS)",
         cap=(MAX_MAP_BYTES, f"the {MAX_MAP_BYTES / 2**30:.0f} GiB bound of a dexterity map"),
     )
