@@ -32,15 +32,15 @@ test: $(STAMP)
 	$(BIN)/ruff format --check src tests benchmarks examples tools
 	$(BIN)/mypy
 	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup
-	$(MAKE) --no-print-directory docs
 
 # The documentation site (docs/, mkdocs.yml) into site/; any warning (a broken link, an unreadable docstring,
-# a cross-reference to nothing) fails it.
+# a cross-reference to nothing) fails it. `make test` builds it too, as one of its tests
+# (tests/test_docs.py::test_the_site_builds_without_warnings: the same command, into a temporary folder).
 docs: $(STAMP)
 	$(BIN)/python -m mkdocs build --strict --site-dir site
 
 # The edit loop, under a minute warm: lint, types and the tests neither slow nor heavy (tests/heavy.txt: the
-# ones over a quarter of a second). CI runs `make test`: everything, the docs build too.
+# ones over a quarter of a second). CI runs `make test`: everything, the docs build (a test) too.
 test-fast: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks examples tools
 	$(BIN)/ruff format --check src tests benchmarks examples tools
