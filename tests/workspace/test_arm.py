@@ -127,3 +127,42 @@ def test_arm_contains_mujoco_geoms_and_is_reproducible(monkeypatch) -> None:
 def test_arm_rejects_bad_arguments(bad: dict) -> None:
     with pytest.raises(mjws.ArgumentError):
         arm_envelope(mjws.load_robot("ur5e"), **bad)
+
+
+def test_the_kernel_keeps_the_nearest_distance_and_counts_of_a_conditional_store() -> None:
+    """``mark_geoms`` (branch-free: ``near = min(near, f32(dist))``, ``counts += dist <= δ``) against the definition
+    in numpy: each voxel centre's exact distance to each geom of random poses, stored where it is below the float32
+    ``near`` (converted then), counted where within δ. Capsules and cylinders, axes along a grid axis and tilted;
+    the same bits."""
+    rng = np.random.default_rng(5)
+    n, h = 24, 0.02
+    origin = np.full(3, -n / 2 * h)
+    kind, radius, hl = np.array([0, 1, 0, 1]), np.array([0.03, 0.04, 0.02, 0.05]), np.array([0.06, 0.03, 0.0, 0.08])
+    pos = rng.uniform(-0.12, 0.12, (6, 4, 3))
+    axis = rng.normal(size=(6, 4, 3))
+    axis[0] = [0.0, 0.0, 1.0]  # along the rows
+    axis[1] = [1.0, 0.0, 0.0]
+    axis /= np.linalg.norm(axis, axis=2, keepdims=True)
+    delta, cap = math.sqrt(3) * h / 2, CAP_VOXELS * h
+    counts = np.zeros((n, n, n), dtype=np.uint32)
+    near = np.full((n, n, n), cap, dtype=np.float32)
+    mark_geoms(counts, near, origin, h, pos, axis, kind, radius, hl, delta, cap)
+    centres = origin + (np.stack(np.meshgrid(*[np.arange(n)] * 3, indexing="ij"), axis=-1) + 0.5) * h
+    want_counts = np.zeros_like(counts)
+    want_near = np.full_like(near, cap)
+    for c in range(pos.shape[0]):
+        for g in range(4):
+            dx, dy, dz = (centres[..., a] - pos[c, g, a] for a in range(3))  # the kernel's order of operations
+            t = dx * axis[c, g, 0] + dy * axis[c, g, 1] + dz * axis[c, g, 2]
+            rho2 = np.maximum(dx * dx + dy * dy + dz * dz - t * t, 0.0)
+            if kind[g] == 0:
+                tc = np.clip(t, -hl[g], hl[g])
+                dist = np.maximum(np.sqrt(rho2 + (t - tc) ** 2) - radius[g], 0.0)
+            else:
+                er, ea = np.maximum(np.sqrt(rho2) - radius[g], 0.0), np.maximum(np.abs(t) - hl[g], 0.0)
+                dist = np.sqrt(er * er + ea * ea)
+            lower = dist < want_near  # float64 against the float32 values, as the old store compared
+            want_near[lower] = dist[lower]
+            want_counts += dist <= delta
+    assert np.array_equal(counts, want_counts) and counts.sum() > 1000
+    assert np.array_equal(near.view(np.uint32), want_near.view(np.uint32)) and np.count_nonzero(near < cap) > 1000
