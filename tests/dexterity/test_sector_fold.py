@@ -60,16 +60,15 @@ def test_the_fold_equals_folding_sector_by_sector(limits: tuple[float, float], d
 
 
 def test_the_windows_are_the_sectors_the_definition_takes() -> None:
-    """Each voxel's run of sectors holds exactly the sectors whose centre the loop's expression takes (every voxel of
-    a map, several ranges), and the sums of a sector's index over the run are those of the taken set."""
+    """Each voxel's run of sectors holds exactly the sectors the fold's expression (``_taken``, the one the loop
+    folds by) takes, for voxels at random azimuths, the ends of the circle and a centre on a window's edge, and
+    several ranges."""
     nsec = 37
     phi = np.random.default_rng(5).uniform(-math.pi, math.pi, 20000)
     phi[:4] = [-math.pi, math.pi, 0.0, 2 * math.pi / nsec]  # ends and a centre on the edge of a window
     for limits, direction in (((-2.9, 2.9), 1), ((0.1, 0.2), -1), ((-math.pi, math.pi), 1), ((-1.0, 2.0), -1)):
         k0, n = cells._windows(phi, limits, direction, nsec)
-        start = phi - max(direction * limits[0], direction * limits[1])
-        centres = (np.arange(nsec) + 0.5) * 2 * math.pi / nsec
-        take = np.mod(centres[None, :] - start[:, None], 2 * math.pi) <= limits[1] - limits[0]
+        take = np.stack([cells._taken(phi, limits, direction, nsec, np.float64(k)) for k in range(nsec)], axis=1)
         run = np.zeros_like(take)
         rows = np.repeat(np.arange(len(phi)), n)
         cols = (np.repeat(k0, n) + np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)) % nsec

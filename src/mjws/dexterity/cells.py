@@ -65,23 +65,30 @@ class Cells:
         self.kcnt += other.kcnt
 
 
+def _taken(
+    vox_phi: ArrayF, limits: tuple[float, float], direction: int, nsec: int, sectors: ArrayF | np.float64
+) -> npt.NDArray[np.bool_]:
+    """Whether each of ``sectors`` (their indices; broadcast against ``vox_phi``) is folded into each voxel: its
+    centre lies in the voxel's window ``ψ ∈ φ − s·[lo, hi]`` (``[start, start + Δ]`` round the circle). The one
+    float expression of the fold, whichever way it is done."""
+    lo, hi = limits
+    start = vox_phi - max(direction * lo, direction * hi)
+    centres = (sectors + 0.5) * (2.0 * math.pi) / nsec
+    return np.mod(centres - start, 2.0 * math.pi) <= hi - lo
+
+
 def _windows(
     vox_phi: ArrayF, limits: tuple[float, float], direction: int, nsec: int
 ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]] | None:
-    """Each voxel's sectors as a cyclic run ``k0, k0 + 1, …, k0 + n - 1`` (mod ``nsec``): those whose centre is in its
-    window ``ψ ∈ φ − s·[lo, hi]``, decided sector by sector by the same float expression as
-    :func:`_sectors_to_voxels_loop` (in blocks of voxels: ``nsec`` numbers each). ``None`` where some voxel's sectors
-    are not one run (never seen; the caller then folds sector by sector)."""
-    lo, hi = limits
-    start = vox_phi - max(direction * lo, direction * hi)  # ψ window [start, start + Δ]
-    width = hi - lo
-    two_pi = 2.0 * math.pi
-    centres = (np.arange(nsec) + 0.5) * two_pi / nsec
-    k0 = np.zeros(len(start), dtype=np.int64)
-    n = np.zeros(len(start), dtype=np.int64)
+    """Each voxel's sectors (:func:`_taken`) as a cyclic run ``k0, k0 + 1, …, k0 + n - 1`` (mod ``nsec``), decided
+    in blocks of voxels (``nsec`` numbers each). ``None`` where some voxel's sectors are not one run (never seen; the
+    caller then folds sector by sector)."""
+    sectors = np.arange(nsec, dtype=np.float64)[None, :]
+    k0 = np.zeros(len(vox_phi), dtype=np.int64)
+    n = np.zeros(len(vox_phi), dtype=np.int64)
     block = max(1, _BLOCK // nsec)
-    for b in range(0, len(start), block):
-        take = np.mod(centres[None, :] - start[b : b + block, None], two_pi) <= width
+    for b in range(0, len(vox_phi), block):
+        take = _taken(vox_phi[b : b + block, None], limits, direction, nsec, sectors)
         count = take.sum(axis=1, dtype=np.int64)
         # A run starts where a sector is taken and the one before it is not (all taken: the run starts at 0).
         first = take & ~np.roll(take, 1, axis=1)
@@ -103,16 +110,11 @@ def _sectors_to_voxels_loop(
     direction: int,
 ) -> None:
     """The fold sector by sector (the definition; the tests compare :func:`sectors_to_voxels` with it)."""
-    lo, hi = limits
-    start = phi - max(direction * lo, direction * hi)
-    width = hi - lo
-    two_pi = 2.0 * math.pi
     nring = raw.size // nsec
     rb = raw.bits.reshape(-1, raw.nw)
     ob = out.bits.reshape(-1, raw.nw)
     for k in range(nsec):
-        centre = (k + 0.5) * two_pi / nsec
-        take = np.mod(centre - start, two_pi) <= width
+        take = _taken(phi, limits, direction, nsec, np.float64(k))
         v, src = vox[take], k * nring + ring[take]
         ob[v] |= rb[src]
         out.hits[v] += raw.hits[src]
@@ -191,19 +193,18 @@ def sectors_to_voxels(
     # The doubling table, one level at a time, in one working copy: level j holds, for each sector k, the OR (the
     # maximum) over the 2^j sectors from k on; the voxels whose run has 2^j <= n < 2^(j+1) read two entries of it.
     level = np.floor(np.log2(np.maximum(n, 1))).astype(np.int64)
-    tables = [raw.bits.reshape(nsec, nring, raw.nw).copy(), raw.wmax.reshape(nsec, nring).copy(),
-              raw.kmax.reshape(nsec, nring).copy()]  # fmt: skip
+    bits, wmax, kmax = (raw.bits.reshape(nsec, nring, raw.nw).copy(), raw.wmax.reshape(nsec, nring).copy(),
+                        raw.kmax.reshape(nsec, nring).copy())  # fmt: skip
     ob = out.bits.reshape(-1, raw.nw)
     for j in range(int(level.max()) + 1):
         if j:
-            for t in tables:
-                _double(t, 1 << (j - 1), np.bitwise_or if t.dtype == np.uint64 else np.maximum)
+            for t, op in ((bits, np.bitwise_or), (wmax, np.maximum), (kmax, np.maximum)):
+                _double(t, 1 << (j - 1), op)
         at = np.flatnonzero(level == j)
         if not len(at):
             continue
         v, r, a0 = vox[at], ring[at], k0[at]
         a1 = (a0 + n[at] - (1 << j)) % nsec
-        bits, wmax, kmax = tables
         ob[v] = bits[a0, r] | bits[a1, r]
         out.wmax[v] = np.maximum(0.0, np.maximum(wmax[a0, r], wmax[a1, r]))
         out.kmax[v] = np.maximum(0.0, np.maximum(kmax[a0, r], kmax[a1, r]))

@@ -84,8 +84,9 @@ def mark_geoms(counts, near, origin, h, pos, axis, kind, radius, half, delta, ca
                             er = max(math.sqrt(rho2) - r, 0.0)
                             ea = max(abs(t) - hl, 0.0)
                             dist = math.sqrt(er * er + ea * ea)
-                        # Branch-free (the loop vectorises): f32(dist) < near exactly when dist < near, as near is a
-                        # float32 and rounding is monotone, so the minimum is the old conditional store's value.
+                        # Branch-free (no mispredicted branch per voxel; the loop stays scalar): f32(dist) < near
+                        # exactly when dist < near, as near is a float32 and rounding is monotone, so the minimum is the
+                        # old conditional store's value.
                         near[i, j, k] = min(near[i, j, k], np.float32(dist))
                         counts[i, j, k] += np.uint32(dist <= delta)
 
