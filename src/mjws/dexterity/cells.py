@@ -162,7 +162,8 @@ def sectors_to_voxels(
     Each voxel takes a cyclic run of sectors (:func:`_windows`), so the fold needs no pass per sector: the sums come
     from cyclic prefix sums, the bits' OR and the maxima from a doubling table (the run of ``n`` sectors is the union
     of the two runs of ``2^j ≤ n`` at its ends, each one entry of the table's level ``j``). The same numbers, bit for
-    bit, as folding sector by sector (compared in the tests), and ~10× faster at the defaults (the Panda: 3.2 s).
+    bit, as folding sector by sector (compared in the tests); ``dexterity_map`` of the Panda at 4096 samples took 0.36 s
+    instead of 2.69 s on a 2-core AMD EPYC Zen 3 (``benchmarks/dexterity.py --fold``).
     """
     nsec, nrho, nz = shape
     nx, ny, nzz = geo.shape
