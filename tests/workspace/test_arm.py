@@ -132,16 +132,20 @@ def test_arm_rejects_bad_arguments(bad: dict) -> None:
 def test_the_kernel_keeps_the_nearest_distance_and_counts_of_a_conditional_store() -> None:
     """``mark_geoms`` (branch-free: ``near = min(near, f32(dist))``, ``counts += dist <= δ``) against the definition
     in numpy: each voxel centre's exact distance to each geom of random poses, stored where it is below the float32
-    ``near`` (converted then), counted where within δ. Capsules and cylinders, axes along a grid axis and tilted;
-    the same bits."""
+    ``near`` (converted then), counted where within δ, over every voxel (the kernel visits only each row's part near
+    the geom's axis line). Capsules and cylinders, axes along a grid axis, a hair off the rows' axis (the rows'
+    quadratic all but flat), across the rows and tilted, geoms partly outside the grid; the same bits."""
     rng = np.random.default_rng(5)
     n, h = 24, 0.02
     origin = np.full(3, -n / 2 * h)
     kind, radius, hl = np.array([0, 1, 0, 1]), np.array([0.03, 0.04, 0.02, 0.05]), np.array([0.06, 0.03, 0.0, 0.08])
-    pos = rng.uniform(-0.12, 0.12, (6, 4, 3))
-    axis = rng.normal(size=(6, 4, 3))
+    pos = rng.uniform(-0.26, 0.26, (12, 4, 3))
+    axis = rng.normal(size=(12, 4, 3))
     axis[0] = [0.0, 0.0, 1.0]  # along the rows
     axis[1] = [1.0, 0.0, 0.0]
+    axis[2] = [1e-9, -2e-9, 1.0]  # a hair off the rows
+    axis[3] = [3e-5, 1e-5, -1.0]
+    axis[4] = [0.6, 0.8, 0.0]  # across the rows
     axis /= np.linalg.norm(axis, axis=2, keepdims=True)
     delta, cap = math.sqrt(3) * h / 2, CAP_VOXELS * h
     counts = np.zeros((n, n, n), dtype=np.uint32)

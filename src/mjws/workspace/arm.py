@@ -57,38 +57,90 @@ def mark_geoms(counts, near, origin, h, pos, axis, kind, radius, half, delta, ca
     a geom, for the centres within ``cap`` (``≥ delta``) of one.
 
     ``pos``, ``axis``: ``(N, G, 3)`` centres and unit z axes; ``kind`` ``(G,)`` (0 capsule, 1 cylinder),
-    ``radius``, ``half`` ``(G,)``: radius and half-length [m]."""
+    ``radius``, ``half`` ``(G,)``: radius and half-length [m].
+
+    Each geom's box of voxels is visited row by row along z, and only the part of a row within ``R = r + cap``
+    (grown by a relative 1e-6 and two voxels) of the geom's axis line: a centre farther from it is farther than
+    ``cap`` from the geom (a capsule's or cylinder's distance is at least the axis distance less the radius), so it
+    would change nothing (``near`` starts at float32 ``cap``, rounding is monotone). The row's part is where the
+    quadratic ``|d|² − (d·a)²`` is below ``R²`` (its roots in the stable form). Voxels are addressed by unsigned
+    flat indices (no negative-index wrap: the row vectorises), the geom's kind is decided per geom, not per voxel,
+    and the nearest distance is stored times a ``1.0`` LLVM cannot see (a plain store: a conditional one is a slow
+    masked store on AVX2 AMD cores, :func:`mjws.jit.vectors.slow_masked_stores`). Each visited centre's distance
+    is computed with the same operations as a whole-box visit: the same bits (tested against that definition)."""
     nx, ny, nz = counts.shape
     dims = (nx, ny, nz)
+    cflat = counts.reshape(-1)
+    nflat = near.reshape(-1)
+    ih = 1.0 / h
+    one = np.float32(0.0 * h + 1.0)
+    lo = np.empty(3, np.int64)
+    hi = np.empty(3, np.int64)
     for n in range(pos.shape[0]):
         for g in range(pos.shape[1]):
             r, hl = radius[g], half[g]
-            lo = np.empty(3, np.int64)
-            hi = np.empty(3, np.int64)
             for a in range(3):
                 ext = abs(axis[n, g, a]) * hl + r + cap
                 lo[a] = max(math.floor((pos[n, g, a] - ext - origin[a]) / h), 0)
                 hi[a] = min(math.floor((pos[n, g, a] + ext - origin[a]) / h), dims[a] - 1)
+            if hi[2] < lo[2]:
+                continue
+            px, py, pz, o2 = pos[n, g, 0], pos[n, g, 1], pos[n, g, 2], origin[2]
+            ax, ay, az = axis[n, g, 0], axis[n, g, 1], axis[n, g, 2]
+            cylinder = kind[g] != 0
+            r2 = (r + cap) * (r + cap) * (1.0 + 1e-6) + 1e-12
+            qa = ax * ax + ay * ay  # the quadratic's dz² coefficient (1 − az² for a unit axis)
+            # the row's part, as fractional voxel indices before the floor, clamped to the box: no overflow
+            kmin, kmax = float(lo[2] - 3), float(hi[2] + 3)
             for i in range(lo[0], hi[0] + 1):
-                dx = origin[0] + (i + 0.5) * h - pos[n, g, 0]
+                dx = origin[0] + (i + 0.5) * h - px
                 for j in range(lo[1], hi[1] + 1):
-                    dy = origin[1] + (j + 0.5) * h - pos[n, g, 1]
-                    for k in range(lo[2], hi[2] + 1):
-                        dz = origin[2] + (k + 0.5) * h - pos[n, g, 2]
-                        t = dx * axis[n, g, 0] + dy * axis[n, g, 1] + dz * axis[n, g, 2]
-                        rho2 = max(dx * dx + dy * dy + dz * dz - t * t, 0.0)
-                        if kind[g] == 0:
-                            tc = min(max(t, -hl), hl)
-                            dist = max(math.sqrt(rho2 + (t - tc) * (t - tc)) - r, 0.0)
-                        else:
+                    dy = origin[1] + (j + 0.5) * h - py
+                    pxy = dx * ax + dy * ay
+                    sxy = dx * dx + dy * dy
+                    qc = sxy - pxy * pxy - r2
+                    ka, kb = lo[2], hi[2]
+                    if qa == 0.0:  # the axis along z: the same distance from it all along the row
+                        if qc > 0.0:
+                            continue
+                    else:
+                        qb = -az * pxy  # half the dz coefficient
+                        disc = qb * qb - qa * qc
+                        if disc < 0.0:
+                            continue
+                        s = -qb - math.copysign(math.sqrt(disc), qb)
+                        z1 = s / qa
+                        z2 = qc / s if s != 0.0 else z1
+                        za, zb = min(z1, z2), max(z1, z2)
+                        xa = min(max((za + pz - o2) * ih, kmin), kmax)
+                        xb = min(max((zb + pz - o2) * ih, kmin), kmax)
+                        ka = max(ka, math.floor(xa) - 2)
+                        kb = min(kb, math.floor(xb) + 2)
+                        if kb < ka:
+                            continue
+                    row = np.uint64((i * ny + j) * nz + ka)
+                    count = np.uint64(kb - ka + 1)
+                    if cylinder:
+                        for kk in range(count):
+                            dz = o2 + (float(ka) + float(kk) + 0.5) * h - pz
+                            t = dx * ax + dy * ay + dz * az
+                            rho2 = max(dx * dx + dy * dy + dz * dz - t * t, 0.0)
                             er = max(math.sqrt(rho2) - r, 0.0)
                             ea = max(abs(t) - hl, 0.0)
                             dist = math.sqrt(er * er + ea * ea)
-                        # Branch-free (no mispredicted branch per voxel; the loop stays scalar): f32(dist) < near
-                        # exactly when dist < near, as near is a float32 and rounding is monotone, so the minimum is the
-                        # old conditional store's value.
-                        near[i, j, k] = min(near[i, j, k], np.float32(dist))
-                        counts[i, j, k] += np.uint32(dist <= delta)
+                            v = row + kk
+                            nflat[v] = min(nflat[v], np.float32(dist)) * one
+                            cflat[v] += np.uint32(dist <= delta)
+                    else:
+                        for kk in range(count):
+                            dz = o2 + (float(ka) + float(kk) + 0.5) * h - pz
+                            t = dx * ax + dy * ay + dz * az
+                            rho2 = max(dx * dx + dy * dy + dz * dz - t * t, 0.0)
+                            tc = min(max(t, -hl), hl)
+                            dist = max(math.sqrt(rho2 + (t - tc) * (t - tc)) - r, 0.0)
+                            v = row + kk
+                            nflat[v] = min(nflat[v], np.float32(dist)) * one
+                            cflat[v] += np.uint32(dist <= delta)
 
 
 def _mark_split(
