@@ -110,3 +110,26 @@ def test_bounds_of_every_bundled_arm(name: str) -> None:
     assert _inside(outer, second).all()
     assert _inside(outer, _independent_points(robot, 10_000, 13)).all()
     assert _reached_share(robot, inner, 1000, 2) >= 0.999
+
+
+@pytest.mark.parametrize("near", [False, True])
+def test_outer_bounds_cut_from_shared_distances_are_those_cut_alone(near: bool) -> None:
+    """:class:`OuterDistances` made once in a wider box: the outer bound of a margin whose box fits in it (the same
+    pad, a smaller one) and of one whose box does not (made alone then) equal, vertex for vertex, the bound made from
+    its own distance transform; with the arm's centre distances too. (A slice one voxel off was caught.)"""
+    from mjws.workspace.bounds import OuterDistances, bound_surface, outer_pad
+
+    rng = np.random.default_rng(3)
+    h = 0.05
+    grid = np.zeros((14, 12, 10), dtype=np.uint32)
+    grid[3:10, 2:9, 2:8] = rng.integers(0, 3, (7, 7, 6))  # a ragged blob with holes
+    origin = np.array([-0.3, -0.2, 0.1])
+    centres = rng.uniform(0.0, 1.5 * h, grid.shape).astype(np.float32) if near else None
+    shared = OuterDistances(grid, outer_pad(0.0, h) + 2)
+    margins = [0.0, 0.4 * h, 1.9 * h, 3.5 * h]  # the last: past the shared box
+    assert [shared.at(outer_pad(m, h)) is None for m in margins] == [False, False, False, True]
+    for m in margins:
+        alone = bound_surface(grid, origin, h, "outer", m, near=centres)
+        cut = bound_surface(grid, origin, h, "outer", m, near=centres, distances=shared)
+        assert np.array_equal(alone.vertices, cut.vertices) and np.array_equal(alone.faces, cut.faces)
+        assert len(alone.faces) > 100

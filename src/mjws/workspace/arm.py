@@ -208,7 +208,7 @@ def arm_envelope(
 
     from mjws.formats.mjcf.scene import compile_model
     from mjws.jit.streams import draw_configurations
-    from mjws.workspace.bounds import bound_surface
+    from mjws.workspace.bounds import OuterDistances, bound_surface, outer_pad
     from mjws.workspace.envelope import mesh_envelope
     from mjws.workspace.surface import clean_shells
 
@@ -258,9 +258,15 @@ def arm_envelope(
     missing = max(max(rho, 0.0) * history[-1][1], chao1_missing(counts, h))
     # The margin spreads the missing volume over the cover's outer surface (smooth: its area is not inflated by
     # the lattice-scale bumps of the tighter field); the mesh is the tighter field's.
-    area = float(bound_surface(counts, origin, h, "outer").area)
+    # The node distances are made once for both meshes, in a box two voxels wider than the first needs: margins up
+    # to 2.1 voxels fit in it (measured: the UR5e 0.66 at 4 cm and 1.16 at 2 cm, the Panda 0.58 at 3 cm), a larger one
+    # makes its own.
+    distances = OuterDistances(counts, outer_pad(0.0, h) + 2)
+    area = float(bound_surface(counts, origin, h, "outer", distances=distances).area)
     margin = missing / area if area > 0 else 0.0
-    mesh, shells = clean_shells(bound_surface(counts, origin, h, "outer", margin, near=near), min_component)
+    mesh = bound_surface(counts, origin, h, "outer", margin, near=near, distances=distances)
+    del distances
+    mesh, shells = clean_shells(mesh, min_component)
     if not mesh.is_watertight:  # pragma: no cover
         raise ArgumentError(f"{robot.name}: the arm's swept volume did not close")
     what = (f"contains every collision geom at {drawn:,} configurations grown by {margin:.4g} m (the unsampled "

@@ -38,7 +38,16 @@ if TYPE_CHECKING:
 
     from mjws.workspace.result import Workspace
 
-__all__ = ["INNER_DEPTH_VOXELS", "INNER_REACH_VOXELS", "bound_surface", "cover_nodes", "missing_volume", "outer_margin"]
+__all__ = [
+    "INNER_DEPTH_VOXELS",
+    "INNER_REACH_VOXELS",
+    "OuterDistances",
+    "bound_surface",
+    "cover_nodes",
+    "missing_volume",
+    "outer_margin",
+    "outer_pad",
+]
 
 #: How deep inside the cover the inner mesh lies, at least [voxels].
 INNER_DEPTH_VOXELS = 1.0
@@ -123,6 +132,37 @@ def _node_lower_bound(near: np.ndarray, voxel: float) -> np.ndarray:
     return out - (voxel / 2.0) * np.sqrt(evens.astype(np.float32))
 
 
+def outer_pad(margin: float, voxel: float) -> int:
+    """The voxels the outer bound's node box extends past the cover for ``margin`` [m]: the field's threshold
+    ``T = m + √3·h/2`` and two more."""
+    t = margin + math.sqrt(3.0) * (voxel / 2.0) * (1.0 + 1e-9)  # as bound_surface's
+    return math.ceil(t / voxel) + 2
+
+
+class OuterDistances:
+    """The distance [half-voxel nodes] of each node of a cover's box grown by ``pad`` voxels to the closed cover,
+    computed once (the Euclidean distance transform) for the outer bounds of several margins.
+
+    :meth:`at` gives the box of a smaller pad as a slice of it: the cover's nodes are the same in both boxes (the
+    larger one only adds nodes outside it), so each node's distance to the nearest of them is the same number, and
+    the mesh cut from the slice is the one :func:`bound_surface` cuts alone (tested)."""
+
+    def __init__(self, ws_grid: np.ndarray, pad: int) -> None:
+        from scipy import ndimage
+
+        inside, _, self.first = cover_nodes(np.asarray(ws_grid) > 0, pad)
+        self.pad, self.nodes = pad, ndimage.distance_transform_edt(~inside)
+
+    def at(self, pad: int) -> tuple[np.ndarray, tuple[int, int, int]] | None:
+        """The node distances and first voxel of the box grown by ``pad`` voxels; ``None`` past this one's pad."""
+        if pad > self.pad:
+            return None
+        d, k = 2 * (self.pad - pad), self.pad - pad
+        nodes = self.nodes[d : self.nodes.shape[0] - d, d : self.nodes.shape[1] - d, d : self.nodes.shape[2] - d]
+        first = (self.first[0] + k, self.first[1] + k, self.first[2] + k)
+        return nodes, first
+
+
 def bound_surface(
     ws_grid: np.ndarray,
     origin: ArrayF,
@@ -131,11 +171,14 @@ def bound_surface(
     margin: float = 0.0,
     *,
     near: np.ndarray | None = None,
+    distances: OuterDistances | None = None,
 ) -> trimesh.Trimesh:
     """The outer (grown by ``margin`` [m]) or inner bound of the cover of ``ws_grid > 0`` (module doc).
 
     ``near``: for the outer bound, lower bounds [m] of the distance of each voxel centre to the set the cover
-    covers (the arm's geoms, :mod:`mjws.workspace.arm`); the field then uses the larger of the two lower bounds."""
+    covers (the arm's geoms, :mod:`mjws.workspace.arm`); the field then uses the larger of the two lower bounds.
+    ``distances``: the outer bound's node distances of this cover, made once for several bounds
+    (:class:`OuterDistances`); the same mesh as without."""
     import trimesh
     from scipy import ndimage
     from skimage import measure
@@ -147,11 +190,16 @@ def bound_surface(
     diag = math.sqrt(3.0) * s
     if bound == "outer":
         t = margin + diag * (1.0 + 1e-9)
-        pad = math.ceil(t / voxel) + 2
-        inside, _, first = cover_nodes(occ, pad)
-        dist = ndimage.distance_transform_edt(~inside) * s
+        pad = outer_pad(margin, voxel)
+        cropped = distances.at(pad) if distances is not None else None
+        if cropped is None:
+            inside, _, first = cover_nodes(occ, pad)
+            nodes = ndimage.distance_transform_edt(~inside)
+        else:
+            nodes, first = cropped
+        dist = nodes * s
         if near is not None:
-            dist = np.maximum(dist, _node_lower_bound(_crop(near, first, inside.shape), voxel))
+            dist = np.maximum(dist, _node_lower_bound(_crop(near, first, nodes.shape), voxel))
         field = t - dist
     else:
         t = INNER_DEPTH_VOXELS * voxel + diag * (1.0 + 1e-9)
