@@ -14,10 +14,17 @@ TEST_WORKERS ?= auto
 
 .PHONY: study test test-fast docs lint bench clean
 
+# The install: uv (from PyPI, into the venv) installs the project and its extras and compiles their bytecode on every
+# CPU (pip: about 50 s on the 2-core development machine, uv 18 s: docs/performance.md); where uv cannot be installed
+# or fails, pip does it. `make INSTALLER=pip` uses pip only.
+INSTALLER ?= uv
+EXTRAS := .[test,video,dask,docs,view]
+
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test,video,dask,docs,view]'
+	if [ "$(INSTALLER)" = uv ] && $(BIN)/python -m pip install --quiet 'uv>=0.5' \
+		&& $(BIN)/uv pip install --quiet --python $(BIN)/python --compile-bytecode -e '$(EXTRAS)'; then :; else \
+		$(BIN)/python -m pip install --quiet --upgrade pip && $(BIN)/python -m pip install --quiet -e '$(EXTRAS)'; fi
 	touch $(STAMP)
 
 study: $(STAMP)
