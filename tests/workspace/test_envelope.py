@@ -135,3 +135,40 @@ def test_envelope_command_bounds(tmp_path, capsys) -> None:
     assert main(["envelope", "ur5e", "-o", str(bad), "--of", "arm", "--bound", "inner"]) == 2
     err = capsys.readouterr().err
     assert "outer bound only" in err and len(err.strip().splitlines()) == 1 and not bad.exists()
+
+
+def _split_shells(mesh: trimesh.Trimesh, min_component: float) -> tuple[trimesh.Trimesh, int]:
+    """The definition: every shell made a mesh by ``mesh.split``, its volume trimesh's, the small ones dropped."""
+    parts = mesh.split(only_watertight=False)
+    vols = [abs(float(p.volume)) for p in parts]
+    keep = [p for p, v in zip(parts, vols, strict=True) if v >= min_component * sum(vols)]
+    return (trimesh.util.concatenate(keep) if len(keep) > 1 else keep[0]), len(keep)
+
+
+def test_clean_shells_keeps_the_shells_split_keeps() -> None:
+    """``clean_shells`` sums each shell's volume over its faces instead of making a mesh per shell: against the
+    definition on a mesh of 40 shells far from the origin (two large spheres, an inner void with inward normals,
+    bubbles of every size), the same shells kept, the same vertices and faces, at thresholds that keep most of
+    them, a few, and one."""
+    from mjws.workspace.surface import clean_shells
+
+    rng = np.random.default_rng(4)
+    balls = [trimesh.creation.icosphere(3, 1.0), trimesh.creation.icosphere(2, 0.8)]
+    balls[1].apply_translation([3.0, 0.0, 0.0])
+    void = trimesh.creation.icosphere(2, 0.4)
+    void.invert()
+    balls.append(void)
+    for _ in range(37):
+        bubble = trimesh.creation.icosphere(1, float(rng.uniform(0.01, 0.3)))
+        bubble.apply_translation(rng.uniform(-6.0, 6.0, 3) + [0.0, 0.0, 8.0])
+        balls.append(bubble)
+    mesh = trimesh.util.concatenate(balls)
+    mesh.apply_translation([100.0, -50.0, 20.0])  # far from the origin, as a cell's coordinates can be
+    counts = []
+    for min_component in (1e-4, 3e-3, 0.05, 0.5):
+        got, kept = clean_shells(mesh, min_component)
+        want, want_kept = _split_shells(mesh, min_component)
+        assert kept == want_kept
+        assert np.array_equal(got.vertices, want.vertices) and np.array_equal(got.faces, want.faces)
+        counts.append(kept)
+    assert counts[0] > counts[1] > counts[2] > counts[3] == 1 and counts[2] >= 2

@@ -68,19 +68,35 @@ def iso_level(sigma: float) -> float:
 
 
 def clean_shells(mesh: trimesh.Trimesh, min_component: float) -> tuple[trimesh.Trimesh, int]:
-    """``mesh`` without the shells enclosing less than ``min_component`` of the total, and the shells kept."""
+    """``mesh`` without the shells enclosing less than ``min_component`` of the total, and the shells kept.
+
+    The shells are ``mesh.split``'s (trimesh's connected components of its face adjacency, in its order) and only
+    the kept ones are made into meshes: an arm's swept volume holds thousands of voxel-sized bubbles (7411 in the
+    Smokie's at 4 cm), and a mesh per shell took seconds. Each shell's volume is the divergence-theorem sum over its
+    faces, ``|Σ v₀·(v₁ × v₂)| / 6`` about the mesh's box centre, as trimesh computes one shell's about its own (the
+    same number for a closed shell, but for rounding: the kept shells are the same, checked on every bundled arm's
+    envelopes against ``mesh.split``)."""
     import trimesh
 
-    parts = mesh.split(only_watertight=False)
-    with np.errstate(invalid="ignore", divide="ignore"):  # trimesh's centre of mass of a flat sliver
-        vols = [abs(float(p.volume)) for p in parts]
-    keep = [p for p, v in zip(parts, vols, strict=True) if v >= min_component * sum(vols)]
-    if not keep:
+    faces = np.asarray(mesh.faces)
+    if not len(faces):
         raise ArgumentError("no closed shell left after dropping the small ones")  # pragma: no cover
-    joined = trimesh.util.concatenate(keep) if len(keep) > 1 else keep[0]
+    components = trimesh.graph.connected_components(mesh.face_adjacency, nodes=np.arange(len(faces)), min_len=1)
+    label = np.empty(len(faces), dtype=np.int64)
+    for c, members in enumerate(components):
+        label[members] = c
+    verts = np.asarray(mesh.vertices)
+    tri = verts[faces] - (verts.min(axis=0) + verts.max(axis=0)) / 2.0
+    six = np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2]))
+    vols = np.abs(np.bincount(label, weights=six, minlength=len(components))) / 6.0
+    kept = [components[c] for c in np.flatnonzero(vols >= min_component * vols.sum())]
+    if not kept:
+        raise ArgumentError("no closed shell left after dropping the small ones")  # pragma: no cover
+    parts = mesh.submesh(kept, only_watertight=False, repair=True)  # as mesh.split makes each shell
+    joined = trimesh.util.concatenate(parts) if len(parts) > 1 else parts[0]
     if not isinstance(joined, trimesh.Trimesh):  # pragma: no cover
         raise TypeError(f"unexpected mesh type {type(joined).__name__}")
-    return joined, len(keep)
+    return joined, len(kept)
 
 
 def best_surface(ws: Workspace, sigma: float, min_component: float, inset: float) -> tuple[trimesh.Trimesh, int]:
