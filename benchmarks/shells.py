@@ -49,7 +49,8 @@ def both(mesh: trimesh.Trimesh, min_component: float) -> tuple[trimesh.Trimesh, 
 def main() -> None:
     surface.clean_shells = arm.clean_shells = both  # type: ignore[assignment]
     print(f"# Small shells dropped, mesh per shell (0.3.7) against clean_shells; {machine()}\n")
-    print("| robot | mesh faces | shells kept | mesh per shell (s) | clean_shells (s) | same mesh |\n|---|---|---|---:|---:|---|")
+    print("| robot | mesh faces | shells kept | mesh per shell (s) | clean_shells (s) | same mesh |")
+    print("|---|---|---|---:|---:|---|")
     for name in sys.argv[1:] or mjws.list_robots():
         robot = mjws.load_robot(name)
         ws = mjws.sample_workspace(robot, 20_000)

@@ -160,7 +160,7 @@ def test_clean_shells_keeps_the_shells_split_keeps() -> None:
     balls.append(void)
     for _ in range(37):
         bubble = trimesh.creation.icosphere(1, float(rng.uniform(0.01, 0.3)))
-        bubble.apply_translation(rng.uniform(-6.0, 6.0, 3) + [0.0, 0.0, 8.0])
+        bubble.apply_translation(rng.uniform(-6.0, 6.0, 3) + np.array([0.0, 0.0, 8.0]))
         balls.append(bubble)
     mesh = trimesh.util.concatenate(balls)
     mesh.apply_translation([100.0, -50.0, 20.0])  # far from the origin, as a cell's coordinates can be

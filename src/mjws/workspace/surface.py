@@ -93,6 +93,8 @@ def clean_shells(mesh: trimesh.Trimesh, min_component: float) -> tuple[trimesh.T
     if not kept:
         raise ArgumentError("no closed shell left after dropping the small ones")  # pragma: no cover
     parts = mesh.submesh(kept, only_watertight=False, repair=True)  # as mesh.split makes each shell
+    if not isinstance(parts, list):  # pragma: no cover - submesh returns a list unless told to append
+        parts = [parts]
     joined = trimesh.util.concatenate(parts) if len(parts) > 1 else parts[0]
     if not isinstance(joined, trimesh.Trimesh):  # pragma: no cover
         raise TypeError(f"unexpected mesh type {type(joined).__name__}")
