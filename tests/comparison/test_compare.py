@@ -230,7 +230,8 @@ def test_compare_after_a_study_reuses_its_results(tmp_path, monkeypatch) -> None
     from mjws.study.runner import run_study
 
     cache = tmp_path / "cache"
-    done = run_study(["ur5e"], samples=N, dexterity_samples=N, out_dir=tmp_path / "study", check_samples=100,
+    n = 1 << 15  # any count: the cache is keyed by it (a quarter of the arm's swept volume's configurations of N's)
+    done = run_study(["ur5e"], samples=n, dexterity_samples=n, out_dir=tmp_path / "study", check_samples=100,
                      render_size=64, animation=False, cache=cache)  # fmt: skip
 
     def refuse(*args, **kwargs):
@@ -238,7 +239,7 @@ def test_compare_after_a_study_reuses_its_results(tmp_path, monkeypatch) -> None
 
     monkeypatch.setattr(rcache, "sample_workspace", refuse)
     monkeypatch.setattr(rcache, "dexterity_map", refuse)
-    again = mjws.compare(["ur5e"], samples=N, cache=cache)
+    again = mjws.compare(["ur5e"], samples=n, cache=cache)
     assert again.arms[0].cache == {"workspace": "hit", "dexterity": "hit"}
     study_metrics = json.loads((tmp_path / "study" / "ur5e" / "metrics.json").read_text())
     assert study_metrics["volume_continuum_m3"] == again.arms[0].record()["volume_continuum_m3"]
