@@ -34,11 +34,16 @@ study: $(STAMP)
 	$(BIN)/mjws compare panda iiwa14 ur5e ur10e gen3 --out renders/compare
 	$(BIN)/python tools/gallery.py --renders renders
 
+# mypy (one CPU, ~15 s cold) runs beside pytest, its report printed after the tests': both must pass.
 test: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks examples tools
 	$(BIN)/ruff format --check src tests benchmarks examples tools
-	$(BIN)/mypy
-	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup
+	@echo "$(BIN)/mypy (beside pytest) && $(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup"
+	@$(BIN)/mypy > $(VENV)/mypy.log 2>&1 & types=$$!; \
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup; tests=$$?; \
+	wait $$types; typed=$$?; cat $(VENV)/mypy.log; \
+	if [ $$typed -ne 0 ]; then echo "make test: mypy failed"; fi; \
+	if [ $$tests -ne 0 ] || [ $$typed -ne 0 ]; then exit 1; fi
 
 # The documentation site (docs/, mkdocs.yml) into site/; any warning (a broken link, an unreadable docstring,
 # a cross-reference to nothing) fails it. `make test` builds it too, as one of its tests
