@@ -31,12 +31,7 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     """Marks the tests named in ``heavy.txt`` ``heavy`` (``make test-fast`` leaves them out), and puts the tests
     that share a module- or session-scoped fixture of this suite (a comparison, a study, a cluster, a browser)
     in one ``xdist_group``: with ``--dist loadgroup`` (the Makefile) they run on one worker, which makes the
-    fixture once, not once per worker.
-
-    Then the slow tests come first, the heavy ones next, the rest last (a stable sort: within each of the three,
-    the tests keep their order): ``--dist loadgroup`` hands out the groups largest first, then the single tests in
-    this order, so the last tests on each worker are short ones and neither worker waits long on the other at the
-    end (the longest-first rule; seen before: one worker alone for the last 15 s)."""
+    fixture once, not once per worker."""
     for item in items:
         if item.nodeid.split("[")[0] in _HEAVY:
             item.add_marker(pytest.mark.heavy)
@@ -48,7 +43,6 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
         )
         if shared:
             item.add_marker(pytest.mark.xdist_group(shared[0]))
-    items.sort(key=lambda item: 0 if item.get_closest_marker("slow") else 1 if item.get_closest_marker("heavy") else 2)
 
 
 @pytest.fixture
