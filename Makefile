@@ -15,8 +15,8 @@ TEST_WORKERS ?= auto
 .PHONY: study test test-fast docs lint bench clean
 
 # The install: uv (from PyPI, into the venv) installs the project and its extras and compiles their bytecode on every
-# CPU (pip: about 50 s on the 2-core development machine, uv 18 s: docs/performance.md); where uv cannot be installed
-# or fails, pip does it. `make INSTALLER=pip` uses pip only.
+# CPU (from a fresh clone on the 2-core AMD EPYC Zen 3: pip 52 s, uv 25 s; docs/performance.md); where uv cannot
+# be installed or fails, pip does it. `make INSTALLER=pip` uses pip only.
 INSTALLER ?= uv
 EXTRAS := .[test,video,dask,docs,view]
 

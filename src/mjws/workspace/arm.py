@@ -64,10 +64,11 @@ def mark_geoms(counts, near, origin, h, pos, axis, kind, radius, half, delta, ca
     ``cap`` from the geom (a capsule's or cylinder's distance is at least the axis distance less the radius), so it
     would change nothing (``near`` starts at float32 ``cap``, rounding is monotone). The row's part is where the
     quadratic ``|d|² − (d·a)²`` is below ``R²`` (its roots in the stable form). Voxels are addressed by unsigned
-    flat indices (no negative-index wrap: the row vectorises), the geom's kind is decided per geom, not per voxel,
-    and the nearest distance is stored times a ``1.0`` LLVM cannot see (a plain store: a conditional one is a slow
-    masked store on AVX2 AMD cores, :func:`mjws.jit.vectors.slow_masked_stores`). Each visited centre's distance
-    is computed with the same operations as a whole-box visit: the same bits (tested against that definition)."""
+    flat indices (no negative-index wrap: the row vectorises; the kind's test is the same for the whole row, and
+    LLVM takes it out of the loop: two row loops written out were no faster), and the nearest distance is stored
+    times a ``1.0`` LLVM cannot see (a plain store: a conditional one is a slow masked store on AVX2 AMD cores,
+    :func:`mjws.jit.vectors.slow_masked_stores`). Each visited centre's distance is computed with the same
+    operations as a whole-box visit: the same bits (tested against that definition)."""
     nx, ny, nz = counts.shape
     dims = (nx, ny, nz)
     cflat = counts.reshape(-1)
@@ -120,27 +121,20 @@ def mark_geoms(counts, near, origin, h, pos, axis, kind, radius, half, delta, ca
                             continue
                     row = np.uint64((i * ny + j) * nz + ka)
                     count = np.uint64(kb - ka + 1)
-                    if cylinder:
-                        for kk in range(count):
-                            dz = o2 + (float(ka) + float(kk) + 0.5) * h - pz
-                            t = dx * ax + dy * ay + dz * az
-                            rho2 = max(dx * dx + dy * dy + dz * dz - t * t, 0.0)
+                    for kk in range(count):
+                        dz = o2 + (float(ka) + float(kk) + 0.5) * h - pz
+                        t = dx * ax + dy * ay + dz * az
+                        rho2 = max(dx * dx + dy * dy + dz * dz - t * t, 0.0)
+                        if cylinder:
                             er = max(math.sqrt(rho2) - r, 0.0)
                             ea = max(abs(t) - hl, 0.0)
                             dist = math.sqrt(er * er + ea * ea)
-                            v = row + kk
-                            nflat[v] = min(nflat[v], np.float32(dist)) * one
-                            cflat[v] += np.uint32(dist <= delta)
-                    else:
-                        for kk in range(count):
-                            dz = o2 + (float(ka) + float(kk) + 0.5) * h - pz
-                            t = dx * ax + dy * ay + dz * az
-                            rho2 = max(dx * dx + dy * dy + dz * dz - t * t, 0.0)
+                        else:
                             tc = min(max(t, -hl), hl)
                             dist = max(math.sqrt(rho2 + (t - tc) * (t - tc)) - r, 0.0)
-                            v = row + kk
-                            nflat[v] = min(nflat[v], np.float32(dist)) * one
-                            cflat[v] += np.uint32(dist <= delta)
+                        v = row + kk
+                        nflat[v] = min(nflat[v], np.float32(dist)) * one
+                        cflat[v] += np.uint32(dist <= delta)
 
 
 def _mark_split(

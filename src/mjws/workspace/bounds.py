@@ -132,11 +132,15 @@ def _node_lower_bound(near: np.ndarray, voxel: float) -> np.ndarray:
     return out - (voxel / 2.0) * np.sqrt(evens.astype(np.float32))
 
 
+def _outer_threshold(margin: float, voxel: float) -> float:
+    """The outer field's threshold ``T = m + √3·s`` [m] (``s = h/2``, the node spacing; the module doc)."""
+    return margin + math.sqrt(3.0) * (voxel / 2.0) * (1.0 + 1e-9)
+
+
 def outer_pad(margin: float, voxel: float) -> int:
     """The voxels the outer bound's node box extends past the cover for ``margin`` [m]: the field's threshold
-    ``T = m + √3·h/2`` and two more."""
-    t = margin + math.sqrt(3.0) * (voxel / 2.0) * (1.0 + 1e-9)  # as bound_surface's
-    return math.ceil(t / voxel) + 2
+    ``T`` and two more."""
+    return math.ceil(_outer_threshold(margin, voxel) / voxel) + 2
 
 
 class OuterDistances:
@@ -189,7 +193,7 @@ def bound_surface(
     s = voxel / 2.0
     diag = math.sqrt(3.0) * s
     if bound == "outer":
-        t = margin + diag * (1.0 + 1e-9)
+        t = _outer_threshold(margin, voxel)
         pad = outer_pad(margin, voxel)
         cropped = distances.at(pad) if distances is not None else None
         if cropped is None:
