@@ -49,7 +49,8 @@ def edited_spec(folder: Path) -> Path:
 
 def per_kernel(robot_arg: str) -> list[tuple[str, int, float, float, float, float]]:
     """(kernel, source lines, seconds, SSA s, type inference s, lowering s) of each kernel a default run compiles,
-    and of the dexterity map's and the cross-check's (a study's)."""
+    and of the dexterity map's and the cross-check's (a study's: the DH frames' ``fk``; 0.3.8 and before its
+    own ``cc`` kernel)."""
     from mjws.dexterity.sampling import dexterity_map
     from mjws.formats.crosscheck import crosscheck
     from mjws.formats.load import as_robot
@@ -59,11 +60,12 @@ def per_kernel(robot_arg: str) -> list[tuple[str, int, float, float, float, floa
     robot = as_robot(Path(robot_arg) if robot_arg.endswith(".toml") else robot_arg)
     s = Sampler(robot, None, 0, 0.02, capture=True)
     rows = []
-    # A default run's kernels; a study compiles the dexterity map's and the cross-check's too.
+    # A default run's kernels; a study compiles the dexterity map's and the DH frames' fk (the cross-check's) too.
     kernels = (("ws (the uniform and refinement draws)", "ws", lambda: s.draw(1 << 12, "uniform", capture=True)),
                ("fk", "fk", lambda: robot.fk(np.zeros((4, robot.dof)))),
                ("dx (dexterity map)", "dx", lambda: dexterity_map(robot, 1 << 12)),
-               ("cc (cross-check)", "cc", lambda: crosscheck(robot, samples=64, stepped_targets=0)))  # fmt: skip
+               ("fk_frames (every DH frame: the cross-check's)", "fk_frames",
+                lambda: crosscheck(robot, samples=64, stepped_targets=0)))  # fmt: skip
     for name, kind, run in kernels:
         t0 = time.perf_counter()
         run()  # compiles on the first call

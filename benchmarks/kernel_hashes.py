@@ -27,7 +27,6 @@ def main() -> None:
     load_robot = _find("mjws.load_robot")
     fk_source = _find("mjws.jit.runtime.kernels.fk_source", "mjws.jit.kernels.fk_source")
     jacobian_source = _find("mjws.jit.runtime.kernels.jacobian_source", "mjws.jit.kernels.jacobian_source")
-    crosscheck_source = _find("mjws.jit.runtime.kernels.crosscheck_source", "mjws.jit.kernels.crosscheck_source")
     workspace_source = _find("mjws.workspace.result.kernel.workspace_source", "mjws.workspace.kernel.workspace_source")
     dexterity_source = _find("mjws.dexterity.map.kernel.dexterity_source", "mjws.dexterity.kernel.dexterity_source")
     total = hashlib.sha256()
@@ -40,7 +39,10 @@ def main() -> None:
         for kind in ("fk_frames_source", "jacobian_frames_source"):  # 0.3.1 on: one kernel for every frame
             with contextlib.suppress(ImportError):
                 sources[kind] = _find(f"mjws.jit.kernels.{kind}")(robot)
-        sources["cc"] = crosscheck_source(robot)
+        with contextlib.suppress(ImportError):  # before 0.3.9: the cross-check's own kernel
+            sources["cc"] = _find("mjws.jit.runtime.kernels.crosscheck_source", "mjws.jit.kernels.crosscheck_source")(
+                robot
+            )
         sweep = robot.free[0]
         for frame in (None, robot.dof):
             draws = ("uniform", "kronecker", "perturb", ("uniform", "perturb"), ("uniform", "perturb", "kronecker"))

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import json
+import math
 import xml.etree.ElementTree as ET
 
 import mujoco
+import numpy as np
 import pytest
 
 import mjws
@@ -43,6 +45,27 @@ def test_corrupted_model_fails() -> None:
     assert report.max_pos_err_m == pytest.approx(1e-6, rel=1e-3)
     assert report.max_pos_err_m > TOL_POS_M
     assert report.worst_site != "frame0"
+
+
+@pytest.mark.parametrize("angle", [0.4, math.pi - 1e-7])
+def test_a_turned_body_reports_the_angle_it_is_turned_by(angle: float) -> None:
+    """link3 of the WAM turned about its own z by ``angle``: every site from frame3 on is off by exactly that
+    rotation (``R_fkᵀ R_mj`` is conjugate to ``Rz(angle)``). Below π/2 the check's 2·asin(‖ΔR‖/√8); a hair short of
+    π, where that form loses ~1e-9 rad (a mutation without the other form fails here), the atan2 form of
+    :func:`~mjws.kinematics.transforms.rotation_angle_between`. 1e-12 rad: each is accurate to ~1e-15 where used."""
+    robot = mjws.load_robot("wam7")
+    root = ET.fromstring(build_mjcf(robot).split("-->", 1)[1])
+    link3 = root.find(".//body[@name='link3']")
+    assert link3 is not None
+    q0 = np.array([float(v) for v in link3.get("quat", "1 0 0 0").split()])
+    turned = np.empty(4)
+    mujoco.mju_mulQuat(turned, q0, np.array([math.cos(angle / 2), 0.0, 0.0, math.sin(angle / 2)]))
+    link3.set("quat", " ".join(repr(float(v)) for v in turned))
+    model = mujoco.MjModel.from_xml_string(ET.tostring(root, encoding="unicode"))
+    report = crosscheck(robot, samples=500, stepped_targets=0, model=model)
+    assert not report.passed
+    assert report.max_rot_err == pytest.approx(angle, abs=1e-12)
+    assert report.max_pos_err_m > 1e-3 and report.worst_site not in ("frame0", "frame1", "frame2")
 
 
 def test_wrong_model_is_refused() -> None:

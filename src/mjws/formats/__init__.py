@@ -10,6 +10,7 @@ what:
 * :mod:`~mjws.formats.load` — :func:`load_robot`: a bundled name, a spec, a URDF or an MJCF file;
 * :mod:`~mjws.formats.inputs` — the files a robot argument reads (refused when not regular files);
 * :mod:`~mjws.formats.crosscheck` — proof that the MJCF and the analytic kinematics agree;
+* :mod:`~mjws.formats.sites` — which of the model's sites stands for which DH frame, and their errors against ``fk``;
 * :mod:`~mjws.formats.poses` — task pose files (``.csv`` / ``.npy``).
 
 The cross-check function is :func:`mjws.crosscheck` (from :mod:`mjws.formats.crosscheck`, which keeps its name).

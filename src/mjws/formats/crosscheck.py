@@ -37,21 +37,17 @@ from mjws.core.limits import (
     check_positive,
     check_seed,
 )
-from mjws.errors import CheckError
 from mjws.formats.load import as_robot
 from mjws.formats.mjcf import compile_model
-from mjws.jit.kernels import crosscheck_source
-from mjws.jit.runtime import robot_kernel, run_chunks
+from mjws.formats.sites import CHUNK, compare_at_sites, compare_fk, qpos_index, site_frames
 from mjws.jit.streams import random_configurations
 from mjws.kinematics.robot import Robot
-from mjws.kinematics.transforms import rotation_angle_between
 
 __all__ = ["TOL_POS_M", "TOL_ROT", "CrosscheckReport", "SteppedReport", "crosscheck"]
 
 _MAX_SPEED = 1.0  # [rad/s or m/s] mean joint speed of the stepped check's moves
 TOL_POS_M = 1e-9
 TOL_ROT = 1e-9
-_CHUNK = 32768
 
 
 @dataclass(frozen=True)
@@ -130,53 +126,6 @@ class CrosscheckReport:
         return text
 
 
-def _site_frames(robot: Robot, model: mujoco.MjModel) -> tuple[list[str], list[int], list[int | None]]:
-    names = [f"frame{k}" for k in range(robot.n_joints + 1)] + ["attachment_site"]
-    ids = []
-    for n in names:
-        sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, n)
-        if sid < 0:
-            raise CheckError(f"model has no site {n!r}: not a model of {robot.name}")
-        ids.append(sid)
-    frames: list[int | None] = [*range(robot.n_joints + 1), None]
-    return names, ids, frames
-
-
-def _qpos_index(robot: Robot, model: mujoco.MjModel) -> list[int]:
-    out = []
-    for name in robot.joint_names:
-        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
-        if jid < 0:
-            raise CheckError(f"model has no joint {name!r}: not a model of {robot.name}")
-        out.append(int(model.jnt_qposadr[jid]))
-    if model.nq != robot.dof:
-        raise CheckError(f"model has nq = {model.nq}, robot {robot.name} has {robot.dof} moving joints")
-    return out
-
-
-def _compare_compiled(robot: Robot, q: ArrayF, sids: list[int], xpos: ArrayF, xmat: ArrayF) -> tuple[ArrayF, ArrayF]:
-    """Per configuration: the largest position and rotation error over all sites (compiled, no poses stored)."""
-    kernel = robot_kernel(robot, "cc", None, crosscheck_source)
-    n = len(q)
-    perr, rerr = np.empty(n), np.empty(n)
-    qc = np.ascontiguousarray(q)
-    ids = np.asarray(sids, dtype=np.int64)
-    run_chunks(lambda a, b: kernel(qc, xpos, xmat, ids, perr, rerr, a, b), n)
-    return perr, rerr
-
-
-def _compare(robot: Robot, q: ArrayF, frames: list[int | None], xpos: ArrayF, xmat: ArrayF) -> tuple[ArrayF, ArrayF]:
-    """Per (config, site): position error [m] and rotation error [rad], from the numpy reference chain
-    (used for a handful of configurations: naming the worst site needs no compiled kernel per frame)."""
-    pos = np.empty(xpos.shape[:2])
-    rot = np.empty(xpos.shape[:2])
-    for s, frame in enumerate(frames):
-        T = robot.fk_reference(q, frame=frame).reshape(-1, 4, 4)
-        pos[:, s] = np.linalg.norm(T[:, :3, 3] - xpos[:, s], axis=1)
-        rot[:, s] = rotation_angle_between(T[:, :3, :3], xmat[:, s].reshape(-1, 3, 3))
-    return pos, rot
-
-
 def crosscheck(
     robot: Robot,
     *,
@@ -216,13 +165,13 @@ def crosscheck(
     # The static part needs kinematics only: no contacts or constraints (twice as fast).
     kinematic = compile_model(robot, scene=False) if model is None else copy.copy(model)
     kinematic.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT | mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
-    names, sids, frames = _site_frames(robot, kinematic)
-    qadr = _qpos_index(robot, kinematic)
+    names, sids, frames = site_frames(robot, kinematic)
+    qadr = qpos_index(robot, kinematic)
     rng = np.random.default_rng(seed)
     q_all = random_configurations(robot, int(samples), rng)
 
     start = time.perf_counter()
-    nsim = min(_CHUNK, len(q_all))
+    nsim = min(CHUNK, len(q_all))
     batch = mujoco.batch.Batch(kinematic, nsim=nsim, nthread=nthread)
     qpos = batch.bind("qpos")
     site_xpos = batch.bind("site_xpos")
@@ -234,7 +183,7 @@ def crosscheck(
         n = len(q)
         qpos[:n, qadr] = q
         batch.forward(np.arange(n), stage=mujoco.mjtStage.mjSTAGE_POS)
-        pos, rot = _compare_compiled(robot, q, sids, site_xpos, site_xmat)
+        pos, rot = compare_fk(robot, q, sids, frames, site_xpos, site_xmat)
         k = int(np.argmax(pos))
         if pos[k] > worst[0]:
             worst = (float(pos[k]), c0 + k, 0)
@@ -243,12 +192,12 @@ def crosscheck(
     qw = q_all[worst[1]][None]
     qpos[:1, qadr] = qw
     batch.forward(np.arange(1), stage=mujoco.mjtStage.mjSTAGE_POS)
-    per_site, _ = _compare(robot, qw, frames, site_xpos[:1, sids], site_xmat[:1, sids])
+    per_site, _ = compare_at_sites(robot, qw, frames, site_xpos[:1, sids], site_xmat[:1, sids])
     worst = (worst[0], worst[1], int(np.argmax(per_site[0])))
     elapsed = time.perf_counter() - start
     if stepped_targets:
-        _, sids_s, _ = _site_frames(robot, scene)
-        stepped = _stepped(robot, scene, _qpos_index(robot, scene), sids_s, frames, rng, stepped_targets, hold_s)
+        _, sids_s, _ = site_frames(robot, scene)
+        stepped = _stepped(robot, scene, qpos_index(robot, scene), sids_s, frames, rng, stepped_targets, hold_s)
     else:
         stepped = None
     return CrosscheckReport(
@@ -346,7 +295,7 @@ def _stepped(
         joint_err = max(joint_err, float(np.abs(data.qpos[qadr] - target).max()))
         mujoco.mj_kinematics(model, data)
         flange_err = max(flange_err, float(np.linalg.norm(data.site_xpos[flange_id] - robot.fk(target)[:3, 3])))
-    pos, rot = _compare_compiled(robot, np.array(qs), list(range(len(sids))), np.array(xpos), np.array(xmat))
+    pos, rot = compare_fk(robot, np.array(qs), list(range(len(sids))), frames, np.array(xpos), np.array(xmat))
     return SteppedReport(
         steps=len(qs),
         targets=ntargets,

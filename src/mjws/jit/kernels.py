@@ -4,8 +4,6 @@
   on the way all come from one kernel (:func:`fk_frames_source`), so a table compiles two ``fk`` kernels at most;
 * ``jac`` (:func:`jacobian_source`): the geometric Jacobian ``(N, 6, dof)``; likewise one kernel for every frame on
   the way (:func:`jacobian_frames_source`);
-* ``cc`` (:func:`crosscheck_source`): MuJoCo's site poses against the chain, the largest
-  error per configuration, no pose stored;
 * ``ws`` (:mod:`mjws.workspace.kernel`): the fused workspace sampler.
 
 The chain itself comes from :mod:`mjws.jit.codegen`; compiling, caching and threads are
@@ -31,7 +29,6 @@ if TYPE_CHECKING:
 
 __all__ = [
     "KERNEL_VERSION",
-    "crosscheck_source",
     "fk_ahead",
     "fk_compiled",
     "fk_frames_source",
@@ -230,40 +227,6 @@ def jacobian_compiled(robot: Robot, q: ArrayF, frame: int | None) -> ArrayF:
             frames = robot_kernel(robot, "jac_frames", None, jacobian_frames_source, attr="jac")
             run_chunks(lambda a, b: frames(qf, of, a, b, frame), qc.shape[0], align=1)
     return out
-
-
-def crosscheck_source(robot: Robot, frame: int | None = None) -> str:
-    """Source of ``cc(q, xpos, xmat, sids, perr, rerr, start, stop)``: compares MuJoCo's site poses with the chain.
-
-    ``xpos`` ``(N, nsite, 3)`` and ``xmat`` ``(N, nsite, 9)`` are MuJoCo's arrays; ``sids``
-    gives the site of DH frames ``0 … n`` and then of the tool. For each configuration the
-    largest position error [m] goes to ``perr[i]`` and the largest rotation error,
-    ``2·asin(‖ΔR‖_F / √8)`` [rad], to ``rerr[i]``. No pose is written to memory.
-    """
-    del frame  # every frame and the tool are compared
-    dof = robot.dof
-    code = chain_code(robot, None, [f"x{k}" for k in range(dof)])
-    targets = [*code.frames, code.entries]
-    body = [f"x{k} = q[i, {k}]" for k in range(dof)]
-    body += [*code.lines, "pe = 0.0", "re = 0.0"]
-    for s_idx, M in enumerate(targets):
-        body.append(f"s = sids[{s_idx}]")
-        body.append("d = " + " + ".join(f"({M[r][3].expr()} - xpos[i, s, {r}]) ** 2" for r in range(3)))
-        body.append("pe = max(pe, math.sqrt(d))")
-        body.append(
-            "f = "
-            + " + ".join(f"({M[r][c].expr()} - xmat[i, s, {3 * r + c}]) ** 2" for r in range(3) for c in range(3))
-        )
-        body.append("re = max(re, 2.0 * math.asin(min(1.0, math.sqrt(f / 8.0))))")
-    body += ["perr[i] = pe", "rerr[i] = re"]
-    lines = [
-        *header(),
-        "@numba.njit(nogil=True, cache=True, fastmath={'contract'}, boundscheck=False)",
-        "def cc(q, xpos, xmat, sids, perr, rerr, start, stop):",
-        "    for i in range(start, stop):",
-        *indent(body, 8),
-    ]
-    return "\n".join(lines) + "\n"
 
 
 def fk_compiled(robot: Robot, q: ArrayF, frame: int | None, out: ArrayF | None = None) -> ArrayF:
