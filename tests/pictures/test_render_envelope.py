@@ -41,3 +41,42 @@ def test_display_copy_is_cut_at_the_floor_and_each_camera_frames_it() -> None:
         assert model.cam_projection[cam] == mujoco.mjtProjection.mjPROJ_ORTHOGRAPHIC
         assert np.abs(rel[:, :2]).max() <= half and (rel[:, 2] < 0).all()  # in the frame, in front
         assert np.abs(rel[:, :2]).max() >= half / 1.3
+
+
+def test_the_point_cloud_is_a_box_at_each_point_in_the_colour_of_its_height() -> None:
+    """The animation's (and ``dots`` renders') points, made meshes of the model, one per height band: MuJoCo's
+    world vertices of each band's mesh are the corners of a box of half-edge ``size`` at each of its points (1e-6 m:
+    float32 vertices of values below 1 m), every point in exactly one band, of the heights of that band, drawn in
+    viridis at the band's middle with the points' alpha. Control: the colours run from viridis' low end to its top."""
+    import matplotlib
+
+    from mjws.pictures.render import CLOUD_BANDS, POINT_ALPHA, cloud_bands
+
+    robot = mjws.load_robot("ur5e")
+    pts = np.random.default_rng(0).uniform(-0.6, 0.6, (150, 3))
+    size = 0.004
+    model = _scene_model(robot, None, pts, size)
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    band, colours = cloud_bands(pts)
+    z0, dz = pts[:, 2].min(), np.ptp(pts[:, 2]) / CLOUD_BANDS
+    signs = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
+    seen = []
+    for g in range(model.ngeom):
+        mesh = int(model.geom_dataid[g])
+        if model.geom_type[g] != mujoco.mjtGeom.mjGEOM_MESH or not model.mesh(mesh).name.startswith("mjws_points"):
+            continue
+        b = int(model.mesh(mesh).name.removeprefix("mjws_points"))
+        adr, n = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
+        world = data.geom_xpos[g] + model.mesh_vert[adr : adr + n] @ data.geom_xmat[g].reshape(3, 3).T
+        mine = pts[band == b]
+        corners = (mine[:, None, :] + size * signs[None]).reshape(-1, 3)
+        gap = np.linalg.norm(world[:, None, :] - corners[None], axis=2)
+        assert gap.min(axis=0).max() < 1e-6 and gap.min(axis=1).max() < 1e-6  # the same set of corners
+        assert np.all(mine[:, 2] >= z0 + b * dz - 1e-12) and np.all(mine[:, 2] <= z0 + (b + 1) * dz + 1e-12)
+        np.testing.assert_allclose(model.geom_rgba[g], colours[b], atol=1e-7)
+        seen.append(b)
+    assert sorted(seen) == sorted(set(band.tolist())) and sum(int((band == b).sum()) for b in seen) == len(pts)
+    viridis = matplotlib.colormaps["viridis"]
+    np.testing.assert_allclose(colours[[0, -1], :3], viridis([0.5 / CLOUD_BANDS, 1 - 0.5 / CLOUD_BANDS])[:, :3])
+    assert np.all(colours[:, 3] == POINT_ALPHA) and band.min() == 0 and band.max() == CLOUD_BANDS - 1

@@ -1,8 +1,9 @@
 """Offscreen MuJoCo renders of the arm inside its workspace, and an animation.
 
 ``mujoco.Renderer`` renders the scene's four named cameras with the arm at ``home`` and the
-workspace subsample added to the :class:`mujoco.MjvScene` as small boxes coloured by
-height. Shadows and reflections are off and the boxes have 12 triangles each, which is
+workspace subsample (the animation's, or the renders' with ``dots``) as small boxes coloured by
+height: meshes in the model, one per height band (a few dozen geoms instead of one per point).
+Shadows and reflections are off and the boxes have 12 triangles each, which is
 what keeps Mesa's software rasteriser (llvmpipe, no GPU) at a fraction of a second per
 image. The floor is drawn translucent so that the part of the workspace below the mount
 stays visible.
@@ -22,7 +23,7 @@ from __future__ import annotations
 import io
 import itertools
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -48,9 +49,12 @@ if TYPE_CHECKING:
     from mjws.workspace.envelope import Envelope
 
 __all__ = [
+    "CLOUD_BANDS",
     "MAX_POINTS",
+    "POINT_ALPHA",
     "add_boxes",
     "animation_name",
+    "cloud_bands",
     "flags_off",
     "png",
     "render_animation",
@@ -83,25 +87,70 @@ def display_parts(envelope: Envelope, floor_z: float = 0.0) -> list[tuple[ArrayF
     return out
 
 
-def _scene_model(robot: Robot, envelope: Envelope | None) -> mujoco.MjModel:
-    """The robot's scene, with the envelope as a translucent, collision-free mesh in the world if given."""
-    if envelope is None:
+def _scene_model(robot: Robot, envelope: Envelope | None, cloud: ArrayF | None = None, size: float = 0.0
+                 ) -> mujoco.MjModel:  # fmt: skip
+    """The robot's scene, with the envelope as a translucent, collision-free mesh in the world if given, and the
+    points ``cloud`` as boxes of half-edge ``size`` (:func:`_add_cloud`)."""
+    if envelope is None and (cloud is None or not len(cloud)):
         return compile_model(robot)
     spec = mujoco.MjSpec.from_string(build_scene(robot), include={f"{robot.name}.xml": build_mjcf(robot).encode()})
-    for k, (verts, faces, rgba) in enumerate(display_parts(envelope)):
-        mesh = spec.add_mesh()
-        mesh.name = f"mjws_envelope{k}"
-        mesh.uservert = verts.astype(np.float32).ravel().tolist()
-        mesh.userface = faces.astype(np.int32).ravel().tolist()
-        mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
-        mesh.smoothnormal = True  # shade the marching-cubes facets as the smooth surface they approximate
-        geom = spec.worldbody.add_geom()
-        geom.type = mujoco.mjtGeom.mjGEOM_MESH
-        geom.meshname = mesh.name
-        geom.rgba = rgba
-        geom.contype = geom.conaffinity = 0
-        geom.group = 2
+    parts = display_parts(envelope) if envelope is not None else []
+    for k, (verts, faces, rgba) in enumerate(parts):
+        _add_mesh(spec, f"mjws_envelope{k}", verts, faces, rgba, smooth=True)
+    if cloud is not None and len(cloud):
+        _add_cloud(spec, cloud, size)
     return spec.compile()
+
+
+def _add_mesh(spec: mujoco.MjSpec, name: str, verts: ArrayF, faces: npt.NDArray[np.int64], rgba: Sequence[float],
+              smooth: bool) -> None:  # fmt: skip
+    """A collision-free mesh geom in the world, in the visual geoms' group."""
+    mesh = spec.add_mesh()
+    mesh.name = name
+    mesh.uservert = verts.astype(np.float32).ravel().tolist()
+    mesh.userface = faces.astype(np.int32).ravel().tolist()
+    mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
+    # smooth: shade the envelope's marching-cubes facets as the smooth surface they approximate (a box's faces: flat)
+    mesh.smoothnormal = smooth
+    geom = spec.worldbody.add_geom()
+    geom.type = mujoco.mjtGeom.mjGEOM_MESH
+    geom.meshname = mesh.name
+    geom.rgba = list(rgba)
+    geom.contype = geom.conaffinity = 0
+    geom.group = 2
+
+
+#: Height bands of the point cloud's colours (:func:`_add_cloud`).
+CLOUD_BANDS = 64
+POINT_ALPHA = 0.85
+# A box as 24 vertices (4 per face, so its faces shade flat) and 12 triangles, corners at ±1.
+_CORNERS = np.array([[x, y, z] for x in (-1.0, 1.0) for y in (-1.0, 1.0) for z in (-1.0, 1.0)])
+_QUADS = ((0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3))
+_BOX_VERTS = np.array([_CORNERS[i] for quad in _QUADS for i in quad])
+_BOX_FACES = np.array([(4 * f + a, 4 * f + b, 4 * f + c) for f in range(6) for a, b, c in ((0, 1, 2), (0, 2, 3))])
+
+
+def cloud_bands(points: ArrayF) -> tuple[npt.NDArray[np.int64], ArrayF]:
+    """Each point's height band (``0 … CLOUD_BANDS - 1``, the lowest to the highest point's height in equal steps)
+    and each band's colour: viridis at the band's middle, alpha :data:`POINT_ALPHA`."""
+    z = points[:, 2]
+    t = (z - z.min()) / max(float(np.ptp(z)), 1e-9)
+    band = np.minimum((t * CLOUD_BANDS).astype(np.int64), CLOUD_BANDS - 1)
+    colours = matplotlib.colormaps["viridis"]((np.arange(CLOUD_BANDS) + 0.5) / CLOUD_BANDS)
+    colours[:, 3] = POINT_ALPHA
+    return band, colours
+
+
+def _add_cloud(spec: mujoco.MjSpec, points: ArrayF, size: float) -> None:
+    """The points as boxes of half-edge ``size``, coloured by height: one mesh per height band
+    (:func:`cloud_bands`), so that the renderer draws a few dozen geoms, not one per point (3000 translucent geoms
+    took ~4× a 400 px frame's time with llvmpipe; docs/performance.md)."""
+    band, colours = cloud_bands(points)
+    for b in np.unique(band):
+        pts = points[band == b]
+        verts = (pts[:, None, :] + size * _BOX_VERTS[None]).reshape(-1, 3)
+        faces = (np.arange(len(pts))[:, None, None] * len(_BOX_VERTS) + _BOX_FACES[None]).reshape(-1, 3)
+        _add_mesh(spec, f"mjws_points{b}", verts, faces, colours[b], smooth=False)
 
 
 def _frame(model: mujoco.MjModel, robot: Robot, envelope: Envelope) -> None:
@@ -156,17 +205,18 @@ def _tilt_side_cameras(model: mujoco.MjModel, robot: Robot) -> None:
 
 @contextmanager
 def renderer(
-    robot: Robot, size: int, envelope: Envelope | None = None
+    robot: Robot, size: int, envelope: Envelope | None = None, cloud: ArrayF | None = None, box: float = 0.0
 ) -> Iterator[tuple[mujoco.Renderer, mujoco.MjModel, mujoco.MjData]]:
     """Yields ``(mujoco.Renderer, MjModel, MjData)`` for the robot's scene (with the translucent envelope
-    mesh if given; the side cameras looking slightly down); closes the GL context after.
+    mesh if given, and the points ``cloud`` as boxes of half-edge ``box`` coloured by height; the side cameras
+    looking slightly down); closes the GL context after.
 
     Raises:
         RenderError: No OpenGL context (the message names the cause and the fix).
     """
     if _gl.GL_PROBLEM is not None:
         raise RenderError(f"no offscreen rendering: {_gl.GL_PROBLEM}; {_gl.FIX}")
-    model = _scene_model(robot, None if envelope is None else envelope)
+    model = _scene_model(robot, envelope, cloud, box)
     _tilt_side_cameras(model, robot)
     if envelope is not None:
         _frame(model, robot, envelope)  # after the tilt: the frame fits the tilted view
@@ -200,16 +250,6 @@ def scene_option() -> mujoco.MjvOption:
 def flags_off(scene: mujoco.MjvScene) -> None:
     scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
     scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
-
-
-def _add_points(scene: mujoco.MjvScene, points: ArrayF, size: float) -> None:
-    """Appends one small box per point to the scene, coloured by height (viridis)."""
-    if not len(points):
-        return
-    z = points[:, 2]
-    colours = matplotlib.colormaps["viridis"]((z - z.min()) / max(float(np.ptp(z)), 1e-9))
-    colours[:, 3] = 0.85
-    add_boxes(scene, points, colours, size)
 
 
 def add_boxes(scene: mujoco.MjvScene, points: ArrayF, colours: ArrayF, size: float) -> None:
@@ -248,12 +288,11 @@ def render_views(
     pts = ws.points[:MAX_POINTS] if dots else ws.points[:0]
     box = max(0.002, 0.0025 * robot.reach_bound())
     written = []
-    with renderer(robot, size, envelope) as (r, _model, data):
+    with renderer(robot, size, envelope, pts, box) as (r, _model, data):
         opt = scene_option()
         for view in VIEW_NAMES:
             r.update_scene(data, camera=view, scene_option=opt)
             flags_off(r.scene)
-            _add_points(r.scene, pts, box)
             written.append(atomic_write_bytes(Path(out_dir) / f"render_{view}.png", png(r.render())))
     return written
 
@@ -278,7 +317,7 @@ def render_animation(
     cloud = ws.points[:3000]
     box = max(0.002, 0.0025 * robot.reach_bound())
     images = []
-    with renderer(robot, size) as (r, model, data):
+    with renderer(robot, size, None, cloud, box * 0.8) as (r, model, data):
         opt = scene_option()
         qadr = [int(model.jnt_qposadr[model.joint(name).id]) for name in robot.joint_names]
         for f, q in enumerate(path):
@@ -286,7 +325,6 @@ def render_animation(
             mujoco.mj_kinematics(model, data)
             r.update_scene(data, camera="iso", scene_option=opt)
             flags_off(r.scene)
-            _add_points(r.scene, cloud, box * 0.8)
             scene = r.scene
             for a, b in itertools.pairwise(trail[: f + 1]):
                 if scene.ngeom >= scene.maxgeom:
