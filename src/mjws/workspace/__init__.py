@@ -16,6 +16,7 @@ Uses the kinematics, the fused kernel it generates (:mod:`~mjws.workspace.kernel
 * :mod:`~mjws.workspace.envelope` — :class:`Envelope`, the boundary as a closed mesh (best, outer, inner);
 * :mod:`~mjws.workspace.surface` — the best estimate: the smoothed occupancy's surface moved onto the samples;
 * :mod:`~mjws.workspace.bounds` — the outer and inner bounds of the voxel cover, the outer margin;
+* :mod:`~mjws.workspace.edt` — the exact Euclidean distance transform the bounds are cut from (SciPy's, compiled);
 * :mod:`~mjws.workspace.arm` — the whole arm's swept volume (its collision geoms), an outer bound.
 """
 

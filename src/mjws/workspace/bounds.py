@@ -3,7 +3,8 @@
 Both are cut by marching cubes from an exact distance field on the lattice of half-voxel nodes (the voxel
 corners, face and edge midpoints and centres; spacing ``s = h/2``). The cover is a union of closed voxel
 boxes whose corners are nodes, so the nearest point of the cover (or of its complement) to a node is a
-node too: the Euclidean distance transform of the nodes (SciPy) *is* the distance to the set there.
+node too: the Euclidean distance transform of the nodes (:mod:`mjws.workspace.edt`, SciPy's bit for bit) *is*
+the distance to the set there.
 
 * **outer** — the field ``T − dist(·, cover)`` with ``T = m + √3·s``: a point ``p`` within ``m`` of the
   cover has every corner of its marching cube within ``m + √3·s`` of it (the distance is 1-Lipschitz, the
@@ -32,6 +33,7 @@ import numpy as np
 from mjws._types import ArrayF
 from mjws.core.limits import check_memory
 from mjws.errors import ArgumentError
+from mjws.workspace.edt import distance_transform
 
 if TYPE_CHECKING:
     import trimesh
@@ -53,7 +55,7 @@ __all__ = [
 INNER_DEPTH_VOXELS = 1.0
 #: The inner bound's stated distance [voxels]: ≥ 99.9 % of the points inside it are reached this close (tested).
 INNER_REACH_VOXELS = 0.5
-_BYTES_PER_NODE = 40  # the masks, the distance (float64) and SciPy's feature transform (3 × int32), with slack
+_BYTES_PER_NODE = 40  # the masks, the squared distance (int64), the distance and the field (float64), with slack
 
 
 def missing_volume(ws: Workspace) -> float:
@@ -152,10 +154,8 @@ class OuterDistances:
     the mesh cut from the slice is the one :func:`bound_surface` cuts alone (tested)."""
 
     def __init__(self, ws_grid: np.ndarray, pad: int) -> None:
-        from scipy import ndimage
-
         inside, _, self.first = cover_nodes(np.asarray(ws_grid) > 0, pad)
-        self.pad, self.nodes = pad, ndimage.distance_transform_edt(~inside)
+        self.pad, self.nodes = pad, distance_transform(~inside)
 
     def at(self, pad: int) -> tuple[np.ndarray, tuple[int, int, int]] | None:
         """The node distances and first voxel of the box grown by ``pad`` voxels; ``None`` past this one's pad."""
@@ -184,7 +184,6 @@ def bound_surface(
     ``distances``: the outer bound's node distances of this cover, made once for several bounds
     (:class:`OuterDistances`); the same mesh as without."""
     import trimesh
-    from scipy import ndimage
     from skimage import measure
 
     occ = np.asarray(ws_grid) > 0
@@ -198,7 +197,7 @@ def bound_surface(
         cropped = distances.at(pad) if distances is not None else None
         if cropped is None:
             inside, _, first = cover_nodes(occ, pad)
-            nodes = ndimage.distance_transform_edt(~inside)
+            nodes = distance_transform(~inside)
         else:
             nodes, first = cropped
         dist = nodes * s
@@ -208,7 +207,7 @@ def bound_surface(
     else:
         t = INNER_DEPTH_VOXELS * voxel + diag * (1.0 + 1e-9)
         _, outside, first = cover_nodes(occ, 2)
-        field = ndimage.distance_transform_edt(~outside) * s - t
+        field = distance_transform(~outside) * s - t
         if field.max() <= 0.0:
             raise ArgumentError(
                 f"no part of the workspace is more than {t:.3g} m deep inside its voxel cover: no inner bound at "
