@@ -101,4 +101,5 @@ def distance_transform(a: np.ndarray) -> np.ndarray:
                            np.empty(n + 1))  # fmt: skip
 
         run_chunks(chunk, lines)
-    return np.sqrt(d.astype(np.float64)).reshape(a.shape)
+    out = d.astype(np.float64)
+    return np.sqrt(out, out=out).reshape(a.shape)
