@@ -9,25 +9,15 @@ Default: ur5e and wam7. Per robot, the node grid of its outer bound at 2 cm (the
 from __future__ import annotations
 
 import sys
-import time
 
 import numpy as np
-from common import machine
+from common import best_of, machine
 from scipy import ndimage
 
 import mjws
 from mjws.workspace.bounds import cover_nodes, outer_pad
 from mjws.workspace.edt import distance_transform
 from mjws.workspace.sampling import sample_workspace
-
-
-def best(fn, n: int = 3) -> float:  # type: ignore[no-untyped-def]
-    out = np.inf
-    for _ in range(n):
-        t0 = time.perf_counter()
-        fn()
-        out = min(out, time.perf_counter() - t0)
-    return out
 
 
 def main() -> None:
@@ -40,8 +30,8 @@ def main() -> None:
         a = ~inside
         distance_transform(a)  # compile or load
         same = np.array_equal(distance_transform(a), ndimage.distance_transform_edt(a))
-        scipy_s = best(lambda a=a: ndimage.distance_transform_edt(a))
-        mjws_s = best(lambda a=a: distance_transform(a))
+        scipy_s = best_of(lambda a=a: ndimage.distance_transform_edt(a))
+        mjws_s = best_of(lambda a=a: distance_transform(a))
         print(f"| {name} | {a.size:,} | {scipy_s:.3f} | {mjws_s:.3f} | {scipy_s / mjws_s:.2f} | {same} |")
 
 

@@ -21,7 +21,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import matplotlib
 import numpy as np
-from common import machine
+from common import best_of, machine
 
 import mjws
 from mjws.pictures import render
@@ -35,17 +35,18 @@ def frames_ms(robot: mjws.Robot, cloud: np.ndarray, box: float, meshes: bool, n:
         z = cloud[:, 2]
         colours = matplotlib.colormaps["viridis"]((z - z.min()) / max(float(np.ptp(z)), 1e-9))
         colours[:, 3] = render.POINT_ALPHA
-        best, img = np.inf, np.zeros(0)
-        for _ in range(3):
-            t0 = time.perf_counter()
+        images: list[np.ndarray] = []
+
+        def frames() -> None:
             for _ in range(n):
                 r.update_scene(data, camera="iso", scene_option=opt)
                 render.flags_off(r.scene)
                 if not meshes:  # 0.3.8: one scene geom per point
                     render.add_boxes(r.scene, cloud, colours, box)
-                img = r.render().copy()
-            best = min(best, (time.perf_counter() - t0) / n * 1000)
-    return best, img
+                images[:] = [r.render().copy()]
+
+        seconds = best_of(frames)
+    return seconds / n * 1000, images[0]
 
 
 def main() -> None:

@@ -25,14 +25,13 @@ _FAR = np.int64(1) << np.int64(62)  # "no zero element on the line yet": beyond 
 def _first_axis(a, d, n, start, stop):  # pragma: no cover
     """Squared distance along the last axis (lines of ``n`` contiguous elements ``start:stop``) to the nearest zero
     of ``a`` on the line (``_FAR`` where the line has none)."""
-    far = np.int64(1) << np.int64(62)
     for line in range(start, stop):
         base = line * n
         last = -1
         for i in range(n):
             if a[base + i] == 0:
                 last = i
-            d[base + i] = far if last < 0 else i - last
+            d[base + i] = _FAR if last < 0 else i - last
         last = -1
         for i in range(n - 1, -1, -1):
             if a[base + i] == 0:
@@ -41,7 +40,7 @@ def _first_axis(a, d, n, start, stop):  # pragma: no cover
                 d[base + i] = last - i
         for i in range(n):
             g = d[base + i]
-            d[base + i] = far if g == far else g * g
+            d[base + i] = _FAR if g == _FAR else g * g
 
 
 @numba.njit(cache=True, nogil=True, boundscheck=False)
@@ -49,14 +48,13 @@ def _envelope_axis(d, n, stride, inner, start, stop, f, v, z):  # pragma: no cov
     """One pass of the lower envelope along an axis of ``n`` elements ``stride`` apart, in place, for lines
     ``start:stop`` (line ``l`` starts at ``(l // inner) * n * stride + l % inner``); ``f``, ``v``, ``z``: scratch of
     ``n``, ``n`` and ``n + 1``."""
-    far = np.int64(1) << np.int64(62)
     for line in range(start, stop):
         base = (line // inner) * n * stride + line % inner
         k = -1
         for q in range(n):
             fq = d[base + q * stride]
             f[q] = fq
-            if fq == far:
+            if fq == _FAR:
                 continue
             s = -np.inf
             while k >= 0:  # where the parabola at q crosses the last one kept; past it q's is lower
