@@ -103,7 +103,7 @@ def draw_sincos_source(robot: mjws.Robot, draw: bool = True, trig: bool = True) 
     body.append("out[j] = " + " + ".join(f"s{k} + c{k}" for k in range(dof)))
     consts = [f"{k} = {v!r}" for k, v in SINCOS_CONSTANTS.items()]
     return "\n".join([
-        "import math", "import numba", "import numpy as np", *consts, *streams.KERNEL_CONSTANTS,
+        "import math", "import numba", "import numpy as np", *consts, *streams.kernel_constants(),
         "@numba.njit(nogil=True, fastmath={'contract'}, boundscheck=False, error_model='numpy')",
         "def f(key, lo, span, q, out, start, stop):",
         "    for i0 in range(start, stop, 512):",

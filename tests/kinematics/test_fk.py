@@ -287,13 +287,19 @@ def test_points_carried_back_equal_the_reference_chain(seed: int) -> None:
     frame's rotation formed) against the reference chain: random tables with prismatic, locked and fixed
     rows, every frame, a random point in it; 1e-12 m as above (different operation order, polynomial sin/cos)."""
     from helpers import random_robot_with_extras
-    from mjws.jit.codegen import SINCOS_CONSTANTS, points_code
 
     robot = random_robot_with_extras(200 + seed)
     rng = np.random.default_rng(seed)
     frames: list[int | None] = [None, *range(robot.n_joints + 1)]
     targets = [(f, [float(v) for v in rng.uniform(-0.3, 0.3, 3)]) for f in frames]
-    lines, points = points_code(robot, targets, [f"x{k}" for k in range(robot.dof)])
+    _check_carried(robot, targets, seed)
+
+
+def _check_carried(robot: mjws.Robot, targets: list, seed: int, trig_rows: tuple[int, ...] = ()) -> list[str]:
+    """The lines of ``points_code`` for ``targets``, after checking their points against the reference chain."""
+    from mjws.jit.codegen import SINCOS_CONSTANTS, points_code
+
+    lines, points = points_code(robot, targets, [f"x{k}" for k in range(robot.dof)], trig_rows)
     body = "\n".join("    " + ln for ln in lines) or "    pass"
     outs = ", ".join(f"({p[0].expr()}, {p[1].expr()}, {p[2].expr()})" for p in points)
     args = ", ".join(f"x{k}" for k in range(robot.dof))
@@ -305,3 +311,18 @@ def test_points_carried_back_equal_the_reference_chain(seed: int) -> None:
         T = robot.fk_reference(q, frame=frame)
         want = T[:, :3, :3] @ np.array(local) + T[:, :3, 3]
         np.testing.assert_allclose(got[:, t], want, rtol=0, atol=1e-12)
+    return lines
+
+
+def test_a_joint_that_moves_no_point_gets_no_sin_and_cos() -> None:
+    """The WAM's flange is on joint 7's axis (and its wrist centre on joints 5–7's): the points need no sin/cos of
+    joint 7, so the workspace kernel does not draw it in its loop; asked for (``trig_rows``, the sweep joint's),
+    they are there. The points are the reference chain's either way (1e-12 m)."""
+    robot = mjws.load_robot("wam7")
+    targets = [(None, [0.0, 0.0, 0.0]), (5, [0.0, 0.0, 0.0])]
+    lines = _check_carried(robot, targets, 3)
+    assert not any(ln.startswith(("s6 =", "c6 =")) for ln in lines)
+    assert all(any(ln.startswith(f"s{i} =") for ln in lines) for i in range(6))
+    assert any(ln.startswith("s6 =") for ln in _check_carried(robot, targets, 4, trig_rows=(6,)))
+    # Off the axis, joint 7 turns the point: its sin/cos come back.
+    assert any(ln.startswith("s6 =") for ln in _check_carried(robot, [(None, [0.01, 0.0, 0.0])], 5))

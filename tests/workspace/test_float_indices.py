@@ -36,13 +36,15 @@ def test_float_indices_and_plain_stores_give_the_bits_of_integer_indices(name: s
     variant: the same counts, farthest configuration, extremes, reaches, captures and sweep cells."""
     robot = _ROBOTS[name]()
 
-    def run(floats: bool, plain: bool = False) -> list[np.ndarray]:
+    def run(floats: bool, plain: bool = False, bits: bool = False) -> list[np.ndarray]:
         s = sampler_mod.Sampler(robot, None, 11, 0.03)
         sp = s.sweep
         methods = kernel_methods("perturb")
-        source = workspace_source(robot, None, methods, sp.joint, sp.mode, sp.ncut, floats=floats, plain=plain)
+        source = workspace_source(robot, None, methods, sp.joint, sp.mode, sp.ncut, floats=floats, plain=plain,
+                                  bits=bits)  # fmt: skip
         assert ("np.floor(min(" in source) == floats
         assert (" * one" in source) == plain
+        assert ("as_double(" in source) == bits
         kernel = runtime.kernel_module(source).ws
         monkeypatch.setattr(s, "_kernel", lambda *_: kernel)
         s.run(1 << 14, capture=True)
@@ -53,8 +55,8 @@ def test_float_indices_and_plain_stores_give_the_bits_of_integer_indices(name: s
         return [s.counts(), s.best_q, s.mn, s.mx, s.reach2, *caps, *cells]
 
     ints = run(False)
-    # (integer indices with plain stores: AMD before Zen 4)
-    for other in (run(True), run(True, plain=True), run(False, plain=True)):
+    # (integer indices with plain stores: AMD before Zen 4; the unit doubles made of their bits: no AVX-512DQ)
+    for other in (run(True, bits=True), run(True, plain=True), run(False, plain=True, bits=True)):
         assert len(ints) == len(other) > 7
         assert all(a.dtype == b.dtype and np.array_equal(a, b) for a, b in zip(ints, other, strict=True))
     assert ints[0].sum() == 2 << 14  # every sample counted
@@ -69,7 +71,7 @@ def test_the_kronecker_kernel_on_either_path_gives_the_same_bits(monkeypatch) ->
         s = sampler_mod.Sampler(robot, 4, 5, 0.03)
         sp = s.sweep
         source = workspace_source(robot, 4, kernel_methods("kronecker"), sp.joint, sp.mode, sp.ncut, floats=floats,
-                                  plain=plain)  # fmt: skip
+                                  plain=plain, bits=plain)  # fmt: skip
         kernel = runtime.kernel_module(source).ws
         monkeypatch.setattr(s, "_kernel", lambda *_, k=kernel: k)
         s.run(1 << 14, "kronecker")

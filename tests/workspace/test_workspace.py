@@ -120,7 +120,7 @@ def test_kernel_draws_are_the_defined_stream(method: str) -> None:
     contracts ``lo + span·u`` into one fused multiply-add where numpy rounds twice, 1 ulp)."""
     from mjws.workspace.grid import grid_geometry
 
-    for name, frame in (("wam6", None), ("wam7", 5), ("smokie", 3)):
+    for name, frame in (("wam6", None), ("wam7", 5), ("wam7", None), ("smokie", 3)):
         robot = mjws.load_robot(name)
         ws = sample_workspace(robot, 256, seed=11, frame=frame, method=method)
         q = draw_configurations(robot, 11, 0, 256, method)
@@ -131,6 +131,30 @@ def test_kernel_draws_are_the_defined_stream(method: str) -> None:
         np.testing.assert_array_equal(ws.grid, expected)
         far = int(np.argmax(np.linalg.norm(p - robot.base[:3, 3], axis=1)))
         np.testing.assert_allclose(ws.max_reach_q, q[far], rtol=0, atol=1e-14)
+
+
+def test_captured_configurations_are_whole_rows_of_the_stream() -> None:
+    """The WAM's 7th joint moves none of the points the kernel follows, so its loop does not draw it: a capture
+    keeps the sample's index there and the joint is drawn after the blocks. Every captured configuration of a
+    uniform pilot is still a whole row of the stream (all seven joints, to 1e-14 rad: the kernel's ``lo + span·u`` is
+    one fused multiply-add), in its voxel, and the captures come in the stream's order."""
+    from mjws.workspace.sampler import Sampler
+
+    robot = mjws.load_robot("wam7")
+    n = 1 << 14
+    s = Sampler(robot, None, 8, 0.03)
+    s.run(n)
+    s.run(n, capture=True)  # samples n … 2n − 1, capturing in the voxels hit at most 3 times so far
+    rows = draw_configurations(robot, 8, n, 2 * n)
+    caps = np.concatenate([q for _, q in s.captures]).reshape(-1, robot.dof)
+    voxels = np.concatenate([v for v, _ in s.captures])
+    order = np.argsort(rows[:, 0])  # each capture's sample by its first joint, then the whole row compared
+    at = order[np.clip(np.searchsorted(rows[order, 0], caps[:, 0] - 1e-14), 0, n - 1)]
+    assert len(caps) > 100 and np.all(np.diff(at) > 0)
+    np.testing.assert_allclose(caps, rows[at], rtol=0, atol=1e-14)
+    ix, iy, iz = s.geometry.index(robot.fk(caps)[:, :3, 3]).T
+    _, ny, nz = s.geometry.shape
+    np.testing.assert_array_equal((ix * ny + iy) * nz + iz, voxels)
 
 
 def test_points_are_the_uniform_stream_whatever_the_method() -> None:
@@ -203,22 +227,31 @@ print(json.dumps([out, config.CPU_FEATURES]))
 def test_same_numbers_with_512_bit_vectors() -> None:
     """``MJWS_VECTOR_BITS=512`` (more lanes per instruction on an AVX-512 CPU) changes speed, not results:
     the workspace grids and metrics (uniform, refine, a full and a partial turn) and dexterity maps are
-    bit-identical to the default's, each in a fresh process (numba reads its CPU features once)."""
+    bit-identical to the default's, each in a fresh process (numba reads its CPU features once). So is the code an
+    AVX2 CPU gets (a Zen 2's: LLVM's ``znver2``, every AVX-512 feature off): integer indices, plain stores and the
+    unit doubles made of their bits (:mod:`mjws.jit.bits`), run here on this CPU."""
     import llvmlite.binding as llvm
 
-    if not llvm.get_host_cpu_features().get("avx512f", False):
+    host = llvm.get_host_cpu_features()
+    if not host.get("avx512f", False):
         pytest.skip("this CPU has no AVX-512")
+    avx2 = ",".join(
+        ("+" if v and "512" not in k and not k.startswith("avx10") else "-") + k for k, v in sorted(host.items())
+    )
     runs, features = [], []
-    for bits in ("256", "512"):
+    for bits in ("256", "512", "avx2"):
         env = dict(os.environ, MJWS_VECTOR_BITS=bits)
         env.pop("NUMBA_CPU_FEATURES", None)
+        if bits == "avx2":
+            env.update(MJWS_VECTOR_BITS="256", NUMBA_CPU_NAME="znver2", NUMBA_CPU_FEATURES=avx2)
         proc = subprocess.run([sys.executable, "-c", _VECTOR_RUN], capture_output=True, text=True, env=env, check=True)
         out, feature_text = json.loads(proc.stdout)
         runs.append(out)
         features.append(feature_text)
-    assert runs[0] == runs[1]
+    assert runs[0] == runs[1] == runs[2]
     assert len(runs[0]) == 6
     assert features[0] is None and "-prefer-256-bit" in features[1]  # each run had the width it asked for
+    assert "-avx512dq" in features[2] and "+avx2" in features[2]
 
 
 def test_vector_bits_setting_is_checked(monkeypatch) -> None:

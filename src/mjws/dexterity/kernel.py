@@ -257,7 +257,7 @@ def dexterity_source(robot: Robot, frame: int | None, layout: str = "voxels") ->
                for i in range(count)]  # fmt: skip
     lines = [
         *header(),
-        *streams.KERNEL_CONSTANTS,
+        *streams.kernel_constants(),
         *[f"{k} = {v!r}" for k, v in ATAN_CONSTANTS.items()],
         "TWO_PI = 2.0 * math.pi",
         EIG_RATIOS,

@@ -13,6 +13,7 @@ here. Which module for what:
 * :mod:`~mjws.jit.ahead` — compiling a kernel that a run needs later in a child process meanwhile;
 * :mod:`~mjws.jit.diskcache` — the disk cache kept private: which folders and files may be used;
 * :mod:`~mjws.jit.streams` — the sampling definition: which joint values sample ``i`` of seed ``s`` has;
+* :mod:`~mjws.jit.bits` — a 64-bit integer's bits as a double, for the draws' unit doubles on AVX2;
 * :mod:`~mjws.jit.vecmath` — branch-free ``atan2`` and batched eigen-ratios as generated lines;
 * :mod:`~mjws.jit.cluster` — the samplers' chunks on a Dask cluster (``mjws[dask]``).
 """

@@ -14,7 +14,7 @@ floats taken from a validated :class:`~mjws.kinematics.robot.Robot`: nothing of 
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -212,6 +212,11 @@ def _times(lin: Lin, var: str, new_var: Callable[[str], Lin]) -> Lin:
     return new_var(f"({lin.expr()}) * {var}")
 
 
+def _is_zero(lin: Lin) -> bool:
+    """Whether ``lin`` is the constant 0 exactly (a coordinate that any product leaves 0)."""
+    return lin.is_const and lin.const == 0.0
+
+
 def _fold(lin: Lin, new_var: Callable[[str], Lin]) -> Lin:
     """Collapses a long linear form into one scalar, so later products stay short."""
     if len(lin.terms) <= 1:
@@ -231,19 +236,26 @@ def _apply_const(C: np.ndarray, v: list[Lin]) -> list[Lin]:
 
 
 def points_code(
-    robot: Robot, targets: list[tuple[int | None, list[float]]], inputs: list[str]
+    robot: Robot, targets: list[tuple[int | None, list[float]]], inputs: list[str], trig_rows: Collection[int] = ()
 ) -> tuple[list[str], list[list[Lin]]]:
     """Straight-line code for points alone, each carried from its own frame back to the mounting frame.
 
     ``targets``: ``(frame, local)`` pairs — the point ``local`` fixed in DH frame ``frame`` (``None``: in
     the tool frame). A point needs only its coordinates turned by each joint on the way (a rotation of two
     of them, four products) instead of the frame's whole rotation (twelve), which is all a position sampler
-    needs. Returns the lines (each revolute joint's sin/cos emitted once, shared by the points) and each
-    point's three linear forms (mounting frame), in ``targets``' order."""
+    needs. A point on a revolute joint's axis (both coordinates it turns exactly 0, as the WAM's flange on joint
+    7's) is not turned by it: no products, and no sin/cos of that joint unless another point needs them or its
+    row is in ``trig_rows`` — so a joint that moves no point is absent from the lines. Returns the lines (each
+    revolute joint's sin/cos emitted once, shared by the points) and each point's three linear forms (mounting
+    frame), in ``targets``' order."""
     lines: list[str] = []
     free_pos = {row: k for k, row in enumerate(robot.free)}
     counter = [0]
     emitted: set[int] = set()
+    for row in trig_rows:
+        if row in free_pos and row not in robot.locked and robot.joints[row].type == "revolute":
+            emitted.add(row)
+            lines.extend(_joint_trig(inputs[free_pos[row]], f"s{row}", f"c{row}", robot.joints[row].direction))
 
     def new_var(expr: str) -> Lin:
         name = f"u{counter[0]}"
@@ -265,7 +277,7 @@ def points_code(
                 v = _apply_const(robot.motion(i, robot.locked[i]), v)
             elif joint.is_joint:
                 x = inputs[free_pos[i]]
-                if joint.type == "revolute":
+                if joint.type == "revolute" and not (_is_zero(v[0]) and _is_zero(v[1])):
                     s, c = f"s{i}", f"c{i}"
                     if i not in emitted:
                         emitted.add(i)
@@ -274,7 +286,7 @@ def points_code(
                     nx = _times(vx, c, new_var).plus(_times(vy, s, new_var).scaled(-1.0))
                     ny = _times(vx, s, new_var).plus(_times(vy, c, new_var))
                     v = [_fold(nx, new_var), _fold(ny, new_var), v[2]]
-                else:
+                elif joint.type != "revolute":
                     v = [v[0], v[1], v[2].plus(Lin({x: float(joint.direction)}))]
             v = _apply_const(pre, v)
         out.append(_apply_const(robot.base, v))

@@ -33,10 +33,15 @@ if TYPE_CHECKING:
 __all__ = [
     "GOLDEN",
     "KERNEL_CONSTANTS",
+    "UNIT_BITS_CONSTANTS",
+    "UNIT_HI",
+    "UNIT_LO",
+    "UNIT_OFFSET",
     "Method",
     "configurations_at",
     "counter_source",
     "draw_configurations",
+    "kernel_constants",
     "kronecker_alphas",
     "kronecker_shifts",
     "mix64",
@@ -191,6 +196,42 @@ def mix_step_source(step: int, base: str = "zb", out: str = "z") -> list[str]:
     return [f"{out} = {base} + np.uint64({(step * GOLDEN) & MASK})", *_mix_lines(out)]
 
 
-def unit_source(z: str = "z") -> str:
-    """Kernel source of the ``[0, 1)`` double from the 64-bit value ``z``."""
+#: The bits of 2³¹, whose unit in the last place is 2⁻²¹: ``(z >> 43) | UNIT_HI`` is the double 2³¹ + (z >> 43)·2⁻²¹.
+UNIT_HI = 0x41E0000000000000
+#: The bits of 0.5, whose unit in the last place is 2⁻⁵³: ``((z >> 11) & 0xFFFFFFFF) | UNIT_LO`` is 0.5 + l·2⁻⁵³.
+UNIT_LO = 0x3FE0000000000000
+#: What the two exponents add: 2³¹ + 0.5.
+UNIT_OFFSET = 2.0**31 + 0.5
+
+#: The lines :func:`unit_source`'s exponent form needs besides :data:`KERNEL_CONSTANTS` (:mod:`mjws.jit.bits`).
+UNIT_BITS_CONSTANTS = [
+    "from mjws.jit.bits import as_double",
+    "S43 = np.uint64(43)",
+    "LO32 = np.uint64(0xFFFFFFFF)",
+    f"UNIT_HI = np.uint64({UNIT_HI:#x})",
+    f"UNIT_LO = np.uint64({UNIT_LO:#x})",
+    f"UNIT_OFFSET = {UNIT_OFFSET!r}",
+]
+
+
+def kernel_constants(bits: bool | None = None) -> list[str]:
+    """The module-level lines a kernel drawing from the streams needs: :data:`KERNEL_CONSTANTS`, and with ``bits``
+    (default: :func:`mjws.jit.vectors.lane_conversions`) those of :func:`unit_source`'s exponent form."""
+    return KERNEL_CONSTANTS + (UNIT_BITS_CONSTANTS if _bits(bits) else [])
+
+
+def unit_source(z: str = "z", bits: bool | None = None) -> str:
+    """Kernel source of the ``[0, 1)`` double ``(z >> 11)·2⁻⁵³`` from the 64-bit value ``z``: converted, or with
+    ``bits`` (default: :func:`mjws.jit.vectors.lane_conversions`, where the conversion goes lane by lane) made of
+    its bits under two exponents, the same double (:mod:`mjws.jit.bits`; needs :func:`kernel_constants`' lines)."""
+    if _bits(bits):
+        return f"(as_double(({z} >> S43) | UNIT_HI) - UNIT_OFFSET + as_double((({z} >> S11) & LO32) | UNIT_LO))"
     return f"(float({z} >> S11) * INV53)"
+
+
+def _bits(bits: bool | None) -> bool:
+    if bits is None:
+        from mjws.jit.vectors import lane_conversions
+
+        return lane_conversions()
+    return bits

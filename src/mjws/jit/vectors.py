@@ -113,3 +113,13 @@ def slow_masked_stores() -> bool:
     (:func:`mjws.workspace.kernel.workspace_source`). From numba's :func:`target` CPU name. Both are read once per
     process (numba reads its target once too)."""
     return not wide_integers() and target()[0].startswith(_SLOW_MASKED_STORE_CPUS)
+
+
+@functools.cache
+def lane_conversions() -> bool:
+    """Whether the CPU the kernels are compiled for is an x86 one without AVX-512DQ, which converts 64-bit integers
+    to doubles one lane at a time: the draws then build their unit doubles from the bits instead
+    (:func:`mjws.jit.streams.unit_source`, :mod:`mjws.jit.bits`; the same doubles). ARM's NEON converts them in
+    vectors."""
+    features = target()[1].split(",")
+    return "+sse2" in features and "+avx512dq" not in features

@@ -126,14 +126,16 @@ def _sweep_scatter(mode: int, ncut: int, floats: bool = False) -> list[str]:
     return out
 
 
-def _draw(robot: Robot, method: str, seed: str | None = None, joints: Collection[int] | None = None) -> list[str]:
+def _draw(robot: Robot, method: str, seed: str | None = None, joints: Collection[int] | None = None,
+          bits: bool | None = None) -> list[str]:  # fmt: skip
     """Lines drawing ``x0 … x{dof-1}`` of sample ``i`` (the limits and steps hoisted to ``lo_k``, ``span_k``,
     ``sig_k``); only ``joints`` if given (each joint has its own counters, so the others do not change).
     ``seed``: for ``"perturb"`` in the first loop, the source of joint k of the sample's seed configuration
     (``{k}`` in it), read from the block's scratch; else it is read from ``seeds`` (an integer remainder per
-    sample would keep the loop from vectorising)."""
+    sample would keep the loop from vectorising). ``bits``: the unit doubles' form
+    (:func:`mjws.jit.streams.unit_source`)."""
     dof = robot.dof
-    unit = streams.unit_source("z")
+    unit = streams.unit_source("z", bits)
     if seed is None:
         seed = f"seeds[(i % nseeds) * {dof} + {{k}}]"
     draw = {"perturb": [streams.counter_source("i", 2 * dof)], "uniform": [streams.counter_source("i", dof)]}.get(
@@ -217,7 +219,7 @@ def default_floats(plain: bool) -> bool:
 
 def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, ...] = METHODS, sweep: int = -1,
                      mode: int = 0, ncut: int = 1, floats: bool | None = None, plain: bool | None = None,
-                     ) -> str:  # fmt: skip
+                     bits: bool | None = None) -> str:  # fmt: skip
     """Source of the fused ``ws`` kernel for one table, frame and sweep plan, holding the draws of ``method``
     (all of :data:`METHODS` by default; a run uses :func:`kernel_methods`' kernels: one, compiled once, serves
     the pilot and the refinement).
@@ -252,7 +254,9 @@ def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, .
     ``floats``: whether the arithmetic loop keeps the voxel and cell indices in floats (:func:`_index`; the same
     integers); by default as :func:`default_floats` says. ``plain``: whether it stores its lanes so that LLVM makes
     no masked stores of them (:func:`_lane_lines`); by default where :func:`mjws.jit.vectors.slow_masked_stores`.
-    Either way the same numbers.
+    ``bits``: whether the draw makes its unit doubles of their bits (:func:`mjws.jit.streams.unit_source`); by default
+    where :func:`mjws.jit.vectors.lane_conversions`. Each way the same numbers. A joint that moves no point the
+    kernel follows (the WAM's 7th) is drawn only for the captures and the farthest sample, after the blocks.
     """
     if sweep < 0:
         mode = 0
@@ -263,8 +267,10 @@ def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, .
     dof = robot.dof
     B = _B
     methods = (method,) if isinstance(method, str) else tuple(method)
-    # Points only, each carried back joint by joint (no frame's rotation is ever formed).
-    chain, points = points_code(robot, _reach_points(robot, frame), [f"x{k}" for k in range(dof)])
+    # Points only, each carried back joint by joint (no frame's rotation is ever formed); a joint that moves none
+    # of them (the WAM's 7th) has no sin/cos, and so is not drawn in the loop below (the sweep joint's are kept).
+    row, inputs = (robot.free[sweep] if sweep >= 0 else -1), [f"x{k}" for k in range(dof)]
+    chain, points = points_code(robot, _reach_points(robot, frame), inputs, trig_rows=(row,) if mode == 2 else ())
     nrows = _ang(floats) + (ncut if mode == 2 else 1)
     # "perturb": the block's seed configurations, gathered by a scalar loop into rows from ``nrows``.
     gather = [
@@ -274,7 +280,6 @@ def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, .
         "    sr = 0 if sr + 1 == nseeds else sr + 1",
     ]  # fmt: skip
     body = [*chain, *_reach_lines(robot, frame, points), f"qsw = x{sweep}" if sweep >= 0 else "qsw = 0.0"]
-    row = robot.free[sweep] if sweep >= 0 else -1
     body += _lane_lines(floats, plain) + _sweep_first(mode, ncut, (f"s{row}", f"c{row}"), floats)
     # The draw in a loop of its own (measured faster than fused: fewer live values), of the joints the
     # arithmetic uses (the WAM's position does not depend on joint 7).
@@ -284,7 +289,7 @@ def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, .
 
     def drawloop(how: str) -> list[str]:
         return [*(gather if how == "perturb" else []), "for j in range(m):", "    i = i0 + j",
-                *indent(_draw(robot, how, f"sc[{nrows * B} + {{k}} * {B} + j]", used), 4),
+                *indent(_draw(robot, how, f"sc[{nrows * B} + {{k}} * {B} + j]", used, bits), 4),
                 *[f"    sc[{(xrow + k) * B} + j] = x{k}" for k in used]]  # fmt: skip
 
     body = [f"x{k} = sc[{(xrow + k) * B} + j]" for k in used] + body
@@ -294,7 +299,7 @@ def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, .
     hoist += _hoists(floats, plain)
     lines = [
         *header(),
-        *streams.KERNEL_CONSTANTS,
+        *streams.kernel_constants(bits),
         "SQRT6 = 6.0 ** 0.5",
         *[f"ALPHA{k} = np.uint64({a})" for k, a in enumerate(streams.kronecker_alphas(dof))],
         "",
@@ -348,6 +353,8 @@ def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, .
         "                        ncap += 1",
         "                    else:",
         "                        over = 1",
-        *indent(_finish(dof, unused, _switch([(METHODS.index(m), _draw(robot, m, None, unused)) for m in methods])), 4),
+        *indent(
+            _finish(dof, unused, _switch([(METHODS.index(m), _draw(robot, m, None, unused, bits)) for m in methods])), 4
+        ),
     ]
     return "\n".join(lines) + "\n"
