@@ -99,6 +99,32 @@ def test_kernel_compiled_ahead_is_loaded_not_compiled(tmp_path, monkeypatch) -> 
     assert not ahead.compile_ahead(source, "k", (x, out, 0, 7))  # loaded: nothing to do
 
 
+def test_kernel_compiled_in_a_thread_is_compiled_once(tmp_path, monkeypatch, capsys) -> None:
+    """``compile_in_thread`` compiles in a thread of this process; the first call waits for it (the kernel's lock)
+    and compiles nothing more (one overload, one cache miss), computing the closed form. Off with
+    ``MJWS_COMPILE_AHEAD=0``; a compile that fails in the thread prints nothing, and the call compiles itself."""
+    monkeypatch.setenv("MJWS_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.delenv("MJWS_COMPILE_AHEAD", raising=False)
+    fn = jit.module_kernel(_SOURCE.format(tag=f"thread-{tmp_path.name}"), "k")
+    x, out = np.arange(7.0), np.zeros(7)
+    thread = ahead.compile_in_thread(fn, (x, out, 0, 7))
+    assert thread is not None
+    fn(x, out, 0, 7)  # waits for the thread, then runs its code
+    thread.join()
+    np.testing.assert_array_equal(out, 3.0 * x + 1.0)  # exact: one multiply and one add of small integers
+    assert sum(fn.stats.cache_misses.values()) == 1 and len(fn.overloads) == 1
+    assert ahead.compile_in_thread(fn, (x, out, 0, 7)) is None  # compiled: nothing to do
+    other = jit.module_kernel(_SOURCE.format(tag=f"thread-fail-{tmp_path.name}"), "k")
+    failed = ahead.compile_in_thread(other, ("not", "arrays", 0, 7))  # numba cannot type it
+    assert failed is not None
+    failed.join()
+    assert not other.ready and capsys.readouterr().err == ""
+    other(x, out, 0, 7)
+    np.testing.assert_array_equal(out, 3.0 * x + 1.0)
+    monkeypatch.setenv("MJWS_COMPILE_AHEAD", "0")
+    assert ahead.compile_in_thread(jit.module_kernel(_SOURCE.format(tag="thread-off"), "k"), (x, out, 0, 7)) is None
+
+
 @pytest.mark.parametrize(
     ("value", "text"),
     [(np.zeros(3, np.uint32), "uint32[::1]"), (np.uint64(5), "uint64"), (3, "int64"), (0.5, "float64"),

@@ -1,4 +1,6 @@
-"""Compiling ahead: kernels that a run needs later are compiled in a child process while this one works.
+"""Compiling ahead: kernels that a run needs later are compiled while this one works — in a thread of this process
+(:func:`compile_in_thread`, the default for a workspace run's ``fk``) or in a child process (:func:`compile_ahead`,
+``MJWS_COMPILE_AHEAD=1``).
 
 numba compiles one function at a time in a process (a global lock), and a new arm's first workspace run
 compiles two kernels one after another: the workspace sampler (every draw), then ``fk`` for the plotted points
@@ -14,8 +16,10 @@ fails, numba compiles here as before.
 
 It only pays where a core is free: on a busy machine the two compiles share the cores, and the child's start
 (importing numba) is extra work; measured on the shared 2-core machine at load average 2-4, a UR5e's first
-run took 21 s with it and 17 s without. So by default (``MJWS_COMPILE_AHEAD`` unset) a child is started only
-when the load average leaves a CPU free (:func:`spare_cpu`); ``MJWS_COMPILE_AHEAD=1`` always, ``0`` never.
+run took 21 s with it and 17 s without. So :func:`compile_ahead` starts a child only when the load average leaves a
+CPU free (:func:`spare_cpu`), or always with ``MJWS_COMPILE_AHEAD=1``; ``0``: neither a child nor a thread. Since
+0.3.10 a workspace run compiles its ``fk`` in a thread by default: it overlaps the sampling (a running kernel holds
+no lock) without a second numba to import.
 """
 
 from __future__ import annotations
@@ -29,13 +33,14 @@ import subprocess
 import sys
 import threading
 import warnings
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
 from mjws.jit import compiling, runtime
 
-__all__ = ["compile_ahead", "spare_cpu", "type_text"]
+__all__ = ["compile_ahead", "compile_in_thread", "spare_cpu", "type_text"]
 
 
 def type_text(value: object) -> str | None:
@@ -96,6 +101,32 @@ def compile_ahead(source: str, attr: str, args: tuple[object, ...]) -> bool:
             _worker = threading.Thread(target=_work, name="mjws-compile-ahead", daemon=True)
             _worker.start()
         return True
+
+
+def compile_in_thread(kernel: Callable[..., None], args: tuple[object, ...]) -> threading.Thread | None:
+    """Starts ``kernel``'s first compile (or load from the disk cache) for arguments typed like ``args`` in a thread
+    of this process, unless ``MJWS_COMPILE_AHEAD=0`` or it is compiled already (or not a
+    :class:`~mjws.jit.compiling.OneCompile`). A call meanwhile waits for it (the kernel's own lock), then runs the
+    code it compiled; when it failed, that call compiles and reports. Returns the thread, or ``None``.
+
+    This is how a workspace run compiles its plotted points' ``fk`` while its later rounds sample: numba compiles
+    one function at a time in a process, but a running kernel holds no lock (``nogil``), and LLVM's passes run
+    without the GIL. On the Zen 5 of 0.3.10 a new arm's first ``mjws workspace`` took 3.1–3.3 s against 3.3–3.6 s
+    compiling after the sampling, and 3.9–4.0 s with the child process of :func:`compile_ahead`, which pays for
+    importing numba again (docs/performance.md, The first run)."""
+    if not isinstance(kernel, compiling.OneCompile) or kernel.ready:
+        return None
+    if os.environ.get("MJWS_COMPILE_AHEAD", "").strip() == "0":
+        return None
+    one = kernel
+
+    def first() -> None:
+        with contextlib.suppress(Exception):  # the caller's own call compiles again and says why
+            one._first(args)
+
+    thread = threading.Thread(target=first, name="mjws-compile-thread", daemon=True)
+    thread.start()
+    return thread
 
 
 _queue: queue.SimpleQueue[tuple[Path, bytes, threading.Event]] = queue.SimpleQueue()

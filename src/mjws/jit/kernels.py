@@ -14,13 +14,14 @@ branches, so the loops vectorise.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from mjws._types import ArrayF
-from mjws.jit.ahead import compile_ahead
+from mjws.jit.ahead import compile_ahead, compile_in_thread
 from mjws.jit.codegen import SINCOS_CONSTANTS, ChainCode, Lin, chain_code
 from mjws.jit.runtime import BLOCK, robot_kernel, run_chunks
 
@@ -249,8 +250,14 @@ def fk_compiled(robot: Robot, q: ArrayF, frame: int | None, out: ArrayF | None =
 
 
 def fk_ahead(robot: Robot, frame: int | None) -> None:
-    """Starts compiling the ``fk`` kernel of :func:`fk_compiled` in a child process (:mod:`mjws.jit.ahead`)."""
-    if frame is None:
-        compile_ahead(fk_source(robot, None), "fk", (np.empty(0), np.empty(0), 0, 0))
-    elif frame != 0:
-        compile_ahead(fk_frames_source(robot), "fk", (np.empty(0), np.empty(0), 0, 0, frame))
+    """Starts compiling (or loading) the ``fk`` kernel of :func:`fk_compiled` meanwhile: in a thread of this process,
+    or with ``MJWS_COMPILE_AHEAD=1`` in a child process (:mod:`mjws.jit.ahead`)."""
+    if frame == 0:
+        return
+    args: tuple[object, ...] = (np.empty(0), np.empty(0), 0, 0) + (() if frame is None else (frame,))
+    if os.environ.get("MJWS_COMPILE_AHEAD", "").strip() == "1":
+        compile_ahead(fk_source(robot, None) if frame is None else fk_frames_source(robot), "fk", args)
+    elif frame is None:
+        compile_in_thread(robot_kernel(robot, "fk", None, fk_source), args)
+    else:
+        compile_in_thread(robot_kernel(robot, "fk_frames", None, fk_frames_source, attr="fk"), args)
