@@ -109,10 +109,17 @@ def test_kernel_compiled_in_a_thread_is_compiled_once(tmp_path, monkeypatch, cap
     x, out = np.arange(7.0), np.zeros(7)
     thread = ahead.compile_in_thread(fn, (x, out, 0, 7))
     assert thread is not None
-    fn(x, out, 0, 7)  # waits for the thread, then runs its code
     thread.join()
+    assert fn.ready and len(fn.overloads) == 1 and sum(fn.stats.cache_misses.values()) == 1  # the thread compiled
+    fn(x, out, 0, 7)  # runs the thread's code: no compile
     np.testing.assert_array_equal(out, 3.0 * x + 1.0)  # exact: one multiply and one add of small integers
     assert sum(fn.stats.cache_misses.values()) == 1 and len(fn.overloads) == 1
+    second = jit.module_kernel(_SOURCE.format(tag=f"thread-race-{tmp_path.name}"), "k")
+    racing = ahead.compile_in_thread(second, (x, out, 0, 7))
+    assert racing is not None
+    second(x, out, 0, 7)  # called while the thread may still compile: waits for it (the kernel's lock)
+    racing.join()
+    assert len(second.overloads) == 1 and sum(second.stats.cache_misses.values()) == 1
     assert ahead.compile_in_thread(fn, (x, out, 0, 7)) is None  # compiled: nothing to do
     other = jit.module_kernel(_SOURCE.format(tag=f"thread-fail-{tmp_path.name}"), "k")
     failed = ahead.compile_in_thread(other, ("not", "arrays", 0, 7))  # numba cannot type it

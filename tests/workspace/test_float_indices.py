@@ -168,3 +168,37 @@ def test_integer_indices_where_the_stores_are_plain(wide: bool, plain: bool, flo
 
     monkeypatch.setattr(kernel.vectors, "wide_integers", lambda: wide)
     assert default_floats(plain) is floats
+
+
+@pytest.mark.parametrize(("name", "frame"), [("wam7", None), ("ur5e", None), ("wam7", 6)])
+def test_joints_drawn_after_the_blocks_give_the_bits_of_joints_drawn_in_the_loop(monkeypatch, name, frame) -> None:
+    """A joint that moves no followed point (the last joint at the flange; at frame 6 of the WAM joints 5 and 6 too)
+    is drawn only for the captures and the farthest sample, after the blocks. The kernel that draws every joint in its
+    loop (every joint's sin/cos asked for, as before 0.3.10) gives the same counts, farthest configuration, reaches,
+    captures (of the uniform pilot and of a refinement round: their last joints included) and sweep cells."""
+    from mjws.workspace import kernel as kernel_mod
+
+    robot = mjws.load_robot(name)
+    real = kernel_mod.points_code
+
+    def run(every: bool) -> list[np.ndarray]:
+        if every:  # every revolute row's sin/cos: every joint "used", drawn in the loop
+            rows = [i for i in robot.free if robot.joints[i].type == "revolute"]
+            monkeypatch.setattr(kernel_mod, "points_code", lambda r, t, x, trig_rows=(): real(r, t, x, rows))
+        s = sampler_mod.Sampler(robot, frame, 13, 0.03)
+        sp = s.sweep
+        source = workspace_source(robot, frame, kernel_methods("perturb"), sp.joint, sp.mode, sp.ncut)
+        monkeypatch.setattr(kernel_mod, "points_code", real)
+        assert ("cap_q[c *" in source) != every  # the after-the-blocks draw is there exactly without ``every``
+        kernel = runtime.kernel_module(source).ws
+        monkeypatch.setattr(s, "_kernel", lambda *_: kernel)
+        s.run(1 << 13)
+        s.run(1 << 13, capture=True)
+        s.run(1 << 14, "perturb", capture=True, seeds=s.sparse_seeds())
+        assert len(s.captures) == 2 and all(len(v) > 0 for v, _ in s.captures)
+        return [s.counts(), s.best_q, s.mn, s.mx, s.reach2, *(x for c in s.captures for x in c),
+                *(a for t in s.cells for a in t.values())]  # fmt: skip
+
+    loop, after = run(True), run(False)
+    assert len(loop) == len(after)
+    assert all(a.dtype == b.dtype and np.array_equal(a, b) for a, b in zip(loop, after, strict=True))

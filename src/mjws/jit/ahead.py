@@ -124,7 +124,9 @@ def compile_in_thread(kernel: Callable[..., None], args: tuple[object, ...]) -> 
         with contextlib.suppress(Exception):  # the caller's own call compiles again and says why
             one._first(args)
 
-    thread = threading.Thread(target=first, name="mjws-compile-thread", daemon=True)
+    # Not a daemon: a process ending meanwhile waits for the compile (well under a second) rather than stopping
+    # LLVM halfway while the interpreter shuts down.
+    thread = threading.Thread(target=first, name="mjws-compile-thread", daemon=False)
     thread.start()
     return thread
 

@@ -243,9 +243,9 @@ def points_code(
     ``targets``: ``(frame, local)`` pairs — the point ``local`` fixed in DH frame ``frame`` (``None``: in
     the tool frame). A point needs only its coordinates turned by each joint on the way (a rotation of two
     of them, four products) instead of the frame's whole rotation (twelve), which is all a position sampler
-    needs. A point on a revolute joint's axis (both coordinates it turns exactly 0, as the WAM's flange on joint
-    7's) is not turned by it: no products, and no sin/cos of that joint unless another point needs them or its
-    row is in ``trig_rows`` — so a joint that moves no point is absent from the lines. Returns the lines (each
+    needs. A point on a revolute joint's axis (both coordinates it turns exactly 0: a flange on the last joint's
+    axis, as every bundled arm's) is not turned by it: no sin/cos of that joint unless another point needs them or
+    its row is in ``trig_rows`` — so a joint that moves no point is absent from the lines. Returns the lines (each
     revolute joint's sin/cos emitted once, shared by the points) and each point's three linear forms (mounting
     frame), in ``targets``' order."""
     lines: list[str] = []

@@ -36,7 +36,15 @@ import warnings
 
 from mjws.errors import ArgumentError, MjwsWarning
 
-__all__ = ["configure_vectors", "numba", "slow_masked_stores", "target", "vector_bits", "wide_integers"]
+__all__ = [
+    "configure_vectors",
+    "lane_conversions",
+    "numba",
+    "slow_masked_stores",
+    "target",
+    "vector_bits",
+    "wide_integers",
+]
 
 _done = False
 

@@ -256,7 +256,7 @@ def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, .
     no masked stores of them (:func:`_lane_lines`); by default where :func:`mjws.jit.vectors.slow_masked_stores`.
     ``bits``: whether the draw makes its unit doubles of their bits (:func:`mjws.jit.streams.unit_source`); by default
     where :func:`mjws.jit.vectors.lane_conversions`. Each way the same numbers. A joint that moves no point the
-    kernel follows (the WAM's 7th) is drawn only for the captures and the farthest sample, after the blocks.
+    kernel follows (the last of most arms) is drawn only for the captures and the farthest sample, after the blocks.
     """
     if sweep < 0:
         mode = 0
@@ -268,7 +268,7 @@ def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, .
     B = _B
     methods = (method,) if isinstance(method, str) else tuple(method)
     # Points only, each carried back joint by joint (no frame's rotation is ever formed); a joint that moves none
-    # of them (the WAM's 7th) has no sin/cos, and so is not drawn in the loop below (the sweep joint's are kept).
+    # of them (most arms' last) has no sin/cos, and so is not drawn in the loop below (the sweep joint's are kept).
     row, inputs = (robot.free[sweep] if sweep >= 0 else -1), [f"x{k}" for k in range(dof)]
     chain, points = points_code(robot, _reach_points(robot, frame), inputs, trig_rows=(row,) if mode == 2 else ())
     nrows = _ang(floats) + (ncut if mode == 2 else 1)
@@ -282,7 +282,7 @@ def workspace_source(robot: Robot, frame: int | None, method: str | tuple[str, .
     body = [*chain, *_reach_lines(robot, frame, points), f"qsw = x{sweep}" if sweep >= 0 else "qsw = 0.0"]
     body += _lane_lines(floats, plain) + _sweep_first(mode, ncut, (f"s{row}", f"c{row}"), floats)
     # The draw in a loop of its own (measured faster than fused: fewer live values), of the joints the
-    # arithmetic uses (the WAM's position does not depend on joint 7).
+    # arithmetic uses (no flange position depends on the last joint).
     used = [k for k in range(dof) if re.search(rf"\bx{k}\b", "\n".join(body))]
     unused = [k for k in range(dof) if k not in used]
     xrow = nrows + dof

@@ -133,7 +133,7 @@ def sample_workspace(
     else:
         run(first, base)
     if client is None and npts > 0:
-        fk_ahead(robot, frame)  # the plotted points' fk: compiled in a child while the later rounds run
+        fk_ahead(robot, frame)  # the plotted points' fk: compiled in a thread while the later rounds run
     record()
     while sampler.drawn < budget:
         round_(min(sampler.drawn, budget - sampler.drawn))
