@@ -173,3 +173,29 @@ def test_two_processes_needing_the_same_new_kernel_compile_it_once(tmp_path) -> 
     assert all(p.returncode == 0 for p in procs)
     assert sorted((int(h), int(m)) for h, m, _ in outs) == [(0, 1), (1, 0)]
     assert outs[0][2] == outs[1][2]
+
+
+def test_the_dexterity_kernel_compiled_ahead_is_the_one_the_map_uses(tmp_path, monkeypatch) -> None:
+    """``dexterity_ahead`` (a study calls it after the workspace) compiles, in a thread, the very kernel and
+    signature that ``dexterity_map`` at the same settings then calls: the map compiles nothing more (one overload,
+    one cache miss on an empty cache; an argument typed otherwise, tried, fails here), and it equals the map made
+    again with ahead-compiling off."""
+    from helpers import random_robot
+    from mjws.dexterity import sampling
+
+    monkeypatch.setenv("MJWS_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.delenv("MJWS_COMPILE_AHEAD", raising=False)
+    robot = random_robot(31, prismatic=False)
+    thread = sampling.dexterity_ahead(robot, voxel=0.1, directions=50, rolls=4)
+    assert thread is not None
+    thread.join()
+    kernels = [k for key, k in jit._by_robot[robot].items() if key[0].startswith("dx")]
+    assert len(kernels) == 1 and kernels[0].ready and sum(kernels[0].stats.cache_misses.values()) == 1
+    m = sampling.dexterity_map(robot, 1 << 14, voxel=0.1, directions=50, rolls=4)
+    assert len(kernels[0].overloads) == 1 and sum(kernels[0].stats.cache_misses.values()) == 1
+    assert [k for key, k in jit._by_robot[robot].items() if key[0].startswith("dx")] == kernels
+    assert sampling.dexterity_ahead(robot, voxel=0.1, directions=50, rolls=4) is None  # compiled: nothing to do
+    monkeypatch.setenv("MJWS_COMPILE_AHEAD", "0")
+    jit._by_robot.pop(robot)  # a fresh kernel object, compiled where needed (the disk cache: a hit)
+    again = sampling.dexterity_map(robot, 1 << 14, voxel=0.1, directions=50, rolls=4)
+    assert m.hits.sum() > 0 and np.array_equal(m.bits, again.bits) and np.array_equal(m.hits, again.hits)

@@ -6,6 +6,7 @@ See :mod:`mjws.dexterity.map` for what the map holds.
 from __future__ import annotations
 
 import math
+import threading
 import time
 from collections.abc import Callable
 from functools import partial
@@ -31,7 +32,7 @@ from mjws.jit.runtime import num_threads, robot_kernel, run_chunks
 if TYPE_CHECKING:
     from mjws.kinematics.robot import Robot
 
-__all__ = ["COND_EVERY", "dexterity_map", "run_dexterity_kernel"]
+__all__ = ["COND_EVERY", "dexterity_ahead", "dexterity_map", "run_dexterity_kernel"]
 
 _CALL = 1 << 22
 #: The inverse condition number (an eigen-solve, ~20× a sample's other work) is taken from the samples
@@ -104,10 +105,7 @@ def dexterity_map(
     )
     kind = f"dx-{layout}"
     acc = [_Cells(size, nw) for _ in range(threads)]
-    lo, hi = robot.limits.T
-    args = (np.uint64(streams.splitmix_key(seed)), np.ascontiguousarray(lo), np.ascontiguousarray(hi - lo), origin,
-            1.0 / voxel, *shape, nw, part.bands, part.counts, part.offsets, part.rolls, lay.axis,
-            1.0 / robot.reach_bound())  # fmt: skip
+    args = _kernel_args(robot, seed, voxel, lay, part)
     kernel = _kernel(robot, kind, frame, layout)
     drawn = 0
     target = samples
@@ -186,20 +184,47 @@ def _kernel(robot: Robot, kind: str, frame: int | None, layout: str) -> Callable
     return robot_kernel(robot, kind, frame, partial(dexterity_source, layout=layout), attr="dx")
 
 
+def _kernel_args(robot: Robot, seed: int, voxel: float, lay: Any, part: Any) -> tuple[Any, ...]:
+    """The kernel's arguments but for the sample range and the accumulators (see :func:`_call`)."""
+    lo, hi = robot.limits.T
+    return (np.uint64(streams.splitmix_key(seed)), np.ascontiguousarray(lo), np.ascontiguousarray(hi - lo),
+            lay.origin, 1.0 / voxel, *lay.shape, (part.cells + 63) // 64, part.bands, part.counts, part.offsets,
+            part.rolls, lay.axis, 1.0 / robot.reach_bound())  # fmt: skip
+
+
+def _call(args: tuple[Any, ...], s0: int, s1: int, c: _Cells) -> tuple[Any, ...]:
+    """The kernel's whole argument list: samples ``s0 … s1 − 1`` of ``args`` (:func:`_kernel_args`) into ``c``."""
+    key, rest, axis, inv_len = args[0], args[1:-2], args[-2], args[-1]
+    return (key, s0, s1, *rest, c.bits, c.hits, axis, inv_len, c.wmax, c.wsum, COND_EVERY, c.kmax, c.ksum, c.kcnt)
+
+
+def dexterity_ahead(
+    robot: Robot, *, voxel: float = 0.05, directions: int = 200, rolls: int = 12, frame: int | None = None
+) -> threading.Thread | None:
+    """Starts compiling (or loading) the kernel :func:`dexterity_map` will use for these settings in a thread of
+    this process (:func:`mjws.jit.ahead.compile_in_thread`), so that a study compiles it while it draws its plots and
+    envelopes; the map itself waits for it, and is the same. Returns the thread, or ``None`` (compiled already, or
+    ``MJWS_COMPILE_AHEAD=0``)."""
+    from mjws.jit.ahead import compile_in_thread
+
+    lay = map_layout(parse_kinematics(kinematics_text(robot)), voxel, frame)
+    part = orientation_bins(int(directions), int(rolls))
+    args = _kernel_args(robot, 0, voxel, lay, part)
+    kernel = _kernel(robot, f"dx-{lay.kind}", frame, lay.kind)
+    return compile_in_thread(kernel, _call(args, 0, 0, _Cells(1, (part.cells + 63) // 64)))
+
+
 def _threads(kernel: Callable[..., None], start: int, stop: int, args: tuple[Any, ...], acc: list[_Cells]) -> None:
     """Samples ``start … stop − 1`` over the threads, thread t into ``acc[t]``."""
     threads = len(acc)
     per = -(-(stop - start) // threads)
     spans = [(start + t * per, min(stop, start + (t + 1) * per)) for t in range(threads)]
-    key, rest, axis, inv_len = args[0], args[1:-2], args[-2], args[-1]
 
     def work(a: int, b: int) -> None:
         for t in range(a, b):
             s0, s1 = spans[t]
             if s1 > s0:
-                c = acc[t]
-                kernel(key, s0, s1, *rest, c.bits, c.hits, axis, inv_len, c.wmax, c.wsum, COND_EVERY, c.kmax,
-                       c.ksum, c.kcnt)  # fmt: skip
+                kernel(*_call(args, s0, s1, acc[t]))
 
     run_chunks(work, threads, align=1, min_chunk=1)
 

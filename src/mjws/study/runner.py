@@ -34,7 +34,7 @@ from tqdm import tqdm
 from mjws.core.io import atomic_write_text, json_text, replace_dir
 from mjws.core.limits import check_seed
 from mjws.dexterity.map import DexterityMap
-from mjws.dexterity.sampling import dexterity_map
+from mjws.dexterity.sampling import dexterity_ahead, dexterity_map
 from mjws.errors import ArgumentError, RenderError
 from mjws.formats.crosscheck import CrosscheckReport, crosscheck
 from mjws.formats.inputs import robot_inputs
@@ -243,6 +243,8 @@ def _run_robot(
     ws = sample_workspace(robot, samples, seed=seed)
     times["workspace"] = time.perf_counter() - t
     results.remember(robot, ws, samples, seed=seed, cache=cache, warn=warn)  # for mjws compare
+    if dexterity:  # the map's kernel compiles in a thread while the plots and envelopes are made
+        dexterity_ahead(robot)
     bar.update()
     t = time.perf_counter()
     files = [*plot_views(robot, ws, folder), plot_section(robot, ws, folder)]
