@@ -46,6 +46,24 @@ def test_a_huge_declared_shape_is_refused_from_the_header(tmp_path, capsys) -> N
     assert len(err.strip().splitlines()) == 1 and "internal error" not in err
 
 
+def test_a_header_with_an_invalid_escape_is_refused_without_a_warning(tmp_path) -> None:
+    """numpy reads the header's dict with ``ast.literal_eval``, which warns of an invalid escape sequence (a
+    SyntaxWarning, printed by default on Python 3.12+; a DeprecationWarning before): the file is refused in one
+    error line and nothing else is said (every warning recorded here)."""
+    import warnings
+
+    path = tmp_path / "esc.npy"
+    head = b"{'descr': '<f8', 'fortran_order': False, 'shape': (2, 7), 'x': '\\q'}"
+    assert head.count(b"\\") == 1  # one backslash before q: an invalid escape in the literal
+    pad = 64 - (10 + len(head) + 1) % 64
+    path.write_bytes(b"\x93NUMPY\x01\x00" + (len(head) + pad + 1).to_bytes(2, "little") + head + b" " * pad + b"\n")
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        with pytest.raises(mjws.ArgumentError, match=r"esc\.npy: "):
+            load_poses(path)
+    assert seen == []
+
+
 def test_a_short_file_under_its_header_is_refused(tmp_path) -> None:
     path = tmp_path / "cut.npy"
     _header_only(path, (1000, 7))

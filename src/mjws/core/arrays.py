@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import tokenize
+import warnings
 import zipfile
 from collections.abc import Callable
 from contextlib import AbstractContextManager
@@ -55,7 +56,11 @@ def read_npy(
         ArgumentError: Not a ``.npy`` stream, refused by ``check``, larger than ``max_bytes``, or damaged.
     """
     try:
-        with opener() as fh:
+        # numpy parses the header's dict with ast.literal_eval (nothing is run), which warns of a damaged header's
+        # invalid escape sequences (SyntaxWarning on Python 3.12+, shown by default): the error below says it instead.
+        with opener() as fh, warnings.catch_warnings():
+            warnings.simplefilter("ignore", SyntaxWarning)
+            warnings.simplefilter("ignore", DeprecationWarning)
             version = npy.read_magic(fh)
             if version == (1, 0):
                 shape, _, dtype = npy.read_array_header_1_0(fh)
