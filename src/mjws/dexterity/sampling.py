@@ -90,7 +90,7 @@ def dexterity_map(
     layout, shape, origin, geo = lay.kind, lay.shape, lay.origin, lay.geo
     size = shape[0] * shape[1] * shape[2]
     part = orientation_bins(int(directions), int(rolls))
-    nw = (part.cells + 63) // 64
+    nw = _words(part)
     threads = num_threads()
     # A partial turn's fold (sectors_to_voxels) writes the voxel map and works in one copy of the sector cells.
     out_cells = geo.shape[0] * geo.shape[1] * geo.shape[2] if layout == "sectors" else 0
@@ -184,11 +184,16 @@ def _kernel(robot: Robot, kind: str, frame: int | None, layout: str) -> Callable
     return robot_kernel(robot, kind, frame, partial(dexterity_source, layout=layout), attr="dx")
 
 
+def _words(part: Any) -> int:
+    """64-bit words of orientation bits per cell."""
+    return (part.cells + 63) // 64
+
+
 def _kernel_args(robot: Robot, seed: int, voxel: float, lay: Any, part: Any) -> tuple[Any, ...]:
     """The kernel's arguments but for the sample range and the accumulators (see :func:`_call`)."""
     lo, hi = robot.limits.T
     return (np.uint64(streams.splitmix_key(seed)), np.ascontiguousarray(lo), np.ascontiguousarray(hi - lo),
-            lay.origin, 1.0 / voxel, *lay.shape, (part.cells + 63) // 64, part.bands, part.counts, part.offsets,
+            lay.origin, 1.0 / voxel, *lay.shape, _words(part), part.bands, part.counts, part.offsets,
             part.rolls, lay.axis, 1.0 / robot.reach_bound())  # fmt: skip
 
 
@@ -211,7 +216,7 @@ def dexterity_ahead(
     part = orientation_bins(int(directions), int(rolls))
     args = _kernel_args(robot, 0, voxel, lay, part)
     kernel = _kernel(robot, f"dx-{lay.kind}", frame, lay.kind)
-    return compile_in_thread(kernel, _call(args, 0, 0, _Cells(1, (part.cells + 63) // 64)))
+    return compile_in_thread(kernel, _call(args, 0, 0, _Cells(1, _words(part))))
 
 
 def _threads(kernel: Callable[..., None], start: int, stop: int, args: tuple[Any, ...], acc: list[_Cells]) -> None:

@@ -40,7 +40,7 @@ import numpy as np
 
 from mjws.jit import compiling, runtime
 
-__all__ = ["compile_ahead", "compile_in_thread", "spare_cpu", "type_text"]
+__all__ = ["compile_ahead", "compile_in_thread", "setting", "spare_cpu", "type_text"]
 
 
 def type_text(value: object) -> str | None:
@@ -63,6 +63,11 @@ def type_text(value: object) -> str | None:
     return None
 
 
+def setting() -> str:
+    """``MJWS_COMPILE_AHEAD`` as given (stripped): ``"1"`` a child process, ``"0"`` nothing ahead, else the default."""
+    return os.environ.get("MJWS_COMPILE_AHEAD", "").strip()
+
+
 def spare_cpu() -> bool:
     """Whether a CPU is free for a child's compile besides this process: the one-minute load average is at
     most the CPUs this process may use minus 1.5 (``False`` where there is no load average)."""
@@ -80,8 +85,8 @@ def compile_ahead(source: str, attr: str, args: tuple[object, ...]) -> bool:
     compiles run at once. Nothing is queued when the module is loaded here already, numba's index for it is
     in the disk cache, it is queued already, an argument's type has no :func:`type_text`, or no CPU is spare
     (see the module doc; ``MJWS_COMPILE_AHEAD``). Returns whether it was queued."""
-    setting = os.environ.get("MJWS_COMPILE_AHEAD", "").strip()
-    if setting == "0" or (setting != "1" and not spare_cpu()):
+    mode = setting()
+    if mode == "0" or (mode != "1" and not spare_cpu()):
         return False
     types = [type_text(a) for a in args]
     name = runtime._module_name(source)
@@ -116,7 +121,7 @@ def compile_in_thread(kernel: Callable[..., None], args: tuple[object, ...]) -> 
     importing numba again (docs/performance.md, The first run)."""
     if not isinstance(kernel, compiling.OneCompile) or kernel.ready:
         return None
-    if os.environ.get("MJWS_COMPILE_AHEAD", "").strip() == "0":
+    if setting() == "0":
         return None
     one = kernel
 

@@ -252,10 +252,16 @@ def points_code(
     free_pos = {row: k for k, row in enumerate(robot.free)}
     counter = [0]
     emitted: set[int] = set()
-    for row in trig_rows:
-        if row in free_pos and row not in robot.locked and robot.joints[row].type == "revolute":
+
+    def trig(row: int) -> None:
+        """Row ``row``'s ``s{row}``, ``c{row}`` lines, once."""
+        if row not in emitted:
             emitted.add(row)
             lines.extend(_joint_trig(inputs[free_pos[row]], f"s{row}", f"c{row}", robot.joints[row].direction))
+
+    for row in trig_rows:
+        if row in free_pos and row not in robot.locked and robot.joints[row].type == "revolute":
+            trig(row)
 
     def new_var(expr: str) -> Lin:
         name = f"u{counter[0]}"
@@ -276,18 +282,15 @@ def points_code(
             if i in robot.locked:
                 v = _apply_const(robot.motion(i, robot.locked[i]), v)
             elif joint.is_joint:
-                x = inputs[free_pos[i]]
                 if joint.type == "revolute" and not (_is_zero(v[0]) and _is_zero(v[1])):
+                    trig(i)
                     s, c = f"s{i}", f"c{i}"
-                    if i not in emitted:
-                        emitted.add(i)
-                        lines.extend(_joint_trig(x, s, c, joint.direction))
                     vx, vy = v[0], v[1]
                     nx = _times(vx, c, new_var).plus(_times(vy, s, new_var).scaled(-1.0))
                     ny = _times(vx, s, new_var).plus(_times(vy, c, new_var))
                     v = [_fold(nx, new_var), _fold(ny, new_var), v[2]]
                 elif joint.type != "revolute":
-                    v = [v[0], v[1], v[2].plus(Lin({x: float(joint.direction)}))]
+                    v = [v[0], v[1], v[2].plus(Lin({inputs[free_pos[i]]: float(joint.direction)}))]
             v = _apply_const(pre, v)
         out.append(_apply_const(robot.base, v))
     return lines, out

@@ -14,14 +14,13 @@ branches, so the loops vectorise.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from mjws._types import ArrayF
-from mjws.jit.ahead import compile_ahead, compile_in_thread
+from mjws.jit.ahead import compile_ahead, compile_in_thread, setting
 from mjws.jit.codegen import SINCOS_CONSTANTS, ChainCode, Lin, chain_code
 from mjws.jit.runtime import BLOCK, robot_kernel, run_chunks
 
@@ -255,9 +254,8 @@ def fk_ahead(robot: Robot, frame: int | None) -> None:
     if frame == 0:
         return
     args: tuple[object, ...] = (np.empty(0), np.empty(0), 0, 0) + (() if frame is None else (frame,))
-    if os.environ.get("MJWS_COMPILE_AHEAD", "").strip() == "1":
-        compile_ahead(fk_source(robot, None) if frame is None else fk_frames_source(robot), "fk", args)
-    elif frame is None:
-        compile_in_thread(robot_kernel(robot, "fk", None, fk_source), args)
+    kind, make = ("fk", fk_source) if frame is None else ("fk_frames", fk_frames_source)  # as fk_compiled calls them
+    if setting() == "1":
+        compile_ahead(make(robot, None), "fk", args)
     else:
-        compile_in_thread(robot_kernel(robot, "fk_frames", None, fk_frames_source, attr="fk"), args)
+        compile_in_thread(robot_kernel(robot, kind, None, make, attr="fk"), args)
